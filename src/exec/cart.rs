@@ -14,9 +14,9 @@ use crate::exec::timeline::Segment;
 use crate::geom::{Frame, frame_to_xyzabc};
 use crate::kinematics::chain::AxisWorld;
 use crate::kinematics::{KinError, Robot};
-use crate::motion::classic::{ClassicKind, ClassicProfile};
+use crate::motion::classic::{Boundary, ClassicKind, ClassicProfile, Limits as ClassicLimits};
 use crate::motion::otg::{self, Limits1};
-use crate::motion::path::{CartesianPath, PathParam};
+use crate::motion::path::{Geometry, PathParam};
 use crate::motion::state::{Profile1, State1};
 use nalgebra::{Matrix6, Matrix6xX, Vector3, Vector6};
 
@@ -49,6 +49,8 @@ const VERIFY_ABOVE: f64 = 0.5;
 const SLOWDOWN_REL: f64 = 1e-9;
 /// A piece of a piecewise path profile may not run backwards by more than this [m/s or rad/s].
 const PIECE_V_EPS: f64 = 1e-9;
+/// Samples of a profile searched for a negative speed.
+const BACKWARD_PROBES: usize = 256;
 /// Samples of the profile used to find the highest speed it reaches.
 const SPEED_PROBES: usize = 64;
 
@@ -119,30 +121,63 @@ fn slow_zones(s: &[f64], caps: &[f64], v_prog: f64) -> Vec<Zone> {
     zones
 }
 
+/// True when a path profile's speed goes below zero anywhere (probed densely).
+fn runs_backwards(p: &dyn Profile1) -> bool {
+    let dur = p.duration();
+    (0..=BACKWARD_PROBES)
+        .any(|i| p.state_at(dur * i as f64 / BACKWARD_PROBES as f64).v < -PIECE_V_EPS)
+}
+
 impl PathProfile {
-    fn plan(kind: ProfileKind, length: f64, v: f64, a: f64, j: f64) -> Result<Self, String> {
+    /// The shortest profile from speed `v_in` at 0 to `v_out` at `length` (both ≤ `v`, zero
+    /// path acceleration at both ends); None when no profile of this kind gets there without
+    /// running backwards (the path is too short for that change of speed).
+    fn between(
+        kind: ProfileKind,
+        length: f64,
+        ends: (f64, f64),
+        v: f64,
+        a: f64,
+        j: f64,
+    ) -> Result<Option<Self>, String> {
+        let (v_in, v_out) = ends;
         if length <= 0.0 {
-            return Ok(PathProfile::Still);
+            return Ok(Some(PathProfile::Still));
         }
+        let v = v.max(v_in).max(v_out);
         let classic = match kind {
             ProfileKind::Scurve => {
-                let start = State1::default();
+                let start = State1 {
+                    v: v_in,
+                    ..State1::default()
+                };
                 let target = State1 {
                     p: length,
+                    v: v_out,
                     ..State1::default()
                 };
                 let plan = otg::analyse1(start, target, Limits1::symmetric(v, a, j))
                     .map_err(|e| e.to_string())?;
-                return Ok(PathProfile::Scurve(Box::new(plan.min_profile())));
+                let prof = plan.min_profile();
+                return Ok((!runs_backwards(&prof)).then(|| PathProfile::Scurve(Box::new(prof))));
             }
             ProfileKind::Trapezoid => ClassicKind::Lspb,
             ProfileKind::Cubic => ClassicKind::Cubic,
             ProfileKind::Quintic => ClassicKind::Quintic,
         };
-        classic
-            .path(length, v, a)
-            .map(PathProfile::Classic)
-            .map_err(|e| e.to_string())
+        let b = Boundary {
+            p0: 0.0,
+            v0: v_in,
+            pf: length,
+            vf: v_out,
+            ..Boundary::default()
+        };
+        let prof = match classic.time_optimal(&b, &ClassicLimits { v_max: v, a_max: a }) {
+            Ok(p) => p,
+            Err(_) if v_in > 0.0 || v_out > 0.0 => return Ok(None),
+            Err(e) => return Err(e.to_string()),
+        };
+        Ok((!runs_backwards(&prof)).then_some(PathProfile::Classic(prof)))
     }
 
     fn duration(&self) -> f64 {
@@ -172,12 +207,25 @@ impl PathProfile {
     /// Jerk-limited pieces from rest at 0 through every zone at its speed (times `scale`) to
     /// rest at `length`, cruising at most at `v`; None when a piece cannot be planned or would
     /// have to run backwards (the caller then slows the whole motion instead).
-    fn piecewise(length: f64, zones: &[Zone], scale: f64, v: f64, a: f64, j: f64) -> Option<Self> {
+    fn piecewise(
+        length: f64,
+        zones: &[Zone],
+        scale: f64,
+        ends: (f64, f64),
+        v: f64,
+        a: f64,
+        j: f64,
+    ) -> Option<Self> {
+        let (v_in, v_out) = ends;
         // Marks (s, speed there, highest speed until the next mark); a zone that touches an end
         // of the path is entered from rest (or left to rest) inside it, under its own speed.
-        let mut marks: Vec<(f64, f64, f64)> = vec![(0.0, 0.0, v)];
+        let mut marks: Vec<(f64, f64, f64)> = vec![(0.0, v_in, v)];
         for z in zones {
             let sp = (z.speed * scale).min(v);
+            if (z.from <= 0.0 && v_in > sp) || (z.to >= length && v_out > sp) {
+                // The motion enters (or leaves) at a speed this zone does not allow.
+                return None;
+            }
             if z.from <= 0.0 {
                 marks[0].2 = sp;
             } else {
@@ -189,7 +237,7 @@ impl PathProfile {
                 marks.last_mut().expect("a mark").2 = sp;
             }
         }
-        marks.push((length, 0.0, 0.0));
+        marks.push((length, v_out, v_out));
         let mut pieces = Vec::new();
         let mut t = 0.0;
         for pair in marks.windows(2) {
@@ -213,10 +261,7 @@ impl PathProfile {
                 let prof = otg::analyse1(start, target, Limits1::symmetric(vmax, a, j))
                     .ok()?
                     .min_profile();
-                let dur = prof.duration();
-                let backwards = (0..=SPEED_PROBES)
-                    .any(|i| prof.state_at(dur * i as f64 / SPEED_PROBES as f64).v < -PIECE_V_EPS);
-                if backwards {
+                if runs_backwards(&prof) {
                     return None;
                 }
                 PieceKind::Ramp(Box::new(prof))
@@ -317,6 +362,113 @@ pub enum CartError {
     /// The profile could not be planned.
     #[error("the path profile could not be planned: {0}")]
     Profile(String),
+    /// The path is too short to go from the entry speed to the exit speed (between blends).
+    #[error("the path is too short to change its speed from {v_in} to {v_out}")]
+    Boundary {
+        /// Speed at the start [m/s or rad/s].
+        v_in: f64,
+        /// Speed at the end [m/s or rad/s].
+        v_out: f64,
+    },
+}
+
+/// What to plan: one Cartesian segment.
+#[derive(Debug)]
+pub struct CartRequest<'a> {
+    /// Active tool.
+    pub tool: Frame,
+    /// Source line the setpoints carry.
+    pub line: u32,
+    /// Motion kind the setpoints carry.
+    pub kind: MotionKind,
+    /// The geometry: a LIN or CIRC, the part of one between blends, or a blend curve.
+    pub path: Box<dyn Geometry>,
+    /// Joints that place the TCP of `tool` on the path's start.
+    pub q_start: &'a [f64],
+    /// Speed settings.
+    pub speeds: CartSpeeds,
+    /// Profile of the path parameter.
+    pub profile: ProfileKind,
+    /// Start time on the timeline [s] (for the check at the emitted cycle times).
+    pub t0: f64,
+    /// Interpolation cycle.
+    pub cycle: Cycle,
+    /// How the orientation is produced.
+    pub mode: OriMode,
+    /// Path speed at the start [m/s or rad/s] (0 from rest; the blend speed after a blend).
+    pub v_in: f64,
+    /// Path speed at the end [m/s or rad/s] (0 for an exact stop).
+    pub v_out: f64,
+}
+
+/// The highest constant path speeds the joint limits allow along a path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SpeedCaps {
+    /// While cruising, leaving half the acceleration budget for speed changes [m/s or rad/s].
+    pub cruise: f64,
+    /// At constant speed, with the whole acceleration budget for the curvature [m/s or rad/s].
+    pub constant: f64,
+    /// The joints at the end of the path (the continuing solution from the start).
+    pub end_joints: Vec<f64>,
+}
+
+/// Share of a joint's acceleration limit the curvature term may use at cruise speed [1].
+const CRUISE_ACC_SHARE: f64 = 0.5;
+
+/// Per sample of `scan`: the highest path speed (at most `v_prog`) at which every joint keeps
+/// its velocity limit and `acc_share` of its acceleration limit, and which limit bound there.
+#[allow(clippy::type_complexity)]
+fn sample_caps(
+    robot: &Robot,
+    scan: &Scan,
+    v_prog: f64,
+    acc_share: f64,
+) -> (Vec<f64>, Vec<Option<(usize, &'static str)>>) {
+    let n = robot.dof();
+    let mut caps = vec![v_prog; scan.s.len()];
+    let mut cap_by: Vec<Option<(usize, &'static str)>> = vec![None; scan.s.len()];
+    for (i, cap) in caps.iter_mut().enumerate() {
+        for k in 0..n {
+            let lim = robot.limits[k];
+            let (g1, g2) = (scan.d1[i * n + k].abs(), scan.d2[i * n + k].abs());
+            if g1 > 0.0 && LIMIT_MARGIN * lim.max_velocity / g1 < *cap {
+                *cap = LIMIT_MARGIN * lim.max_velocity / g1;
+                cap_by[i] = Some((k, "velocity"));
+            }
+            if g2 > 0.0 && (acc_share * LIMIT_MARGIN * lim.max_acceleration / g2).sqrt() < *cap {
+                *cap = (acc_share * LIMIT_MARGIN * lim.max_acceleration / g2).sqrt();
+                cap_by[i] = Some((k, "acceleration"));
+            }
+        }
+    }
+    (caps, cap_by)
+}
+
+/// Scans `path` from joints `q_start` (IK at every sample, continuing) and returns the speeds
+/// the joint limits allow along it; errors as for [`CartSegment::plan`].
+pub fn speed_caps(
+    robot: &Robot,
+    tool: Frame,
+    path: Box<dyn Geometry>,
+    q_start: &[f64],
+    mode: OriMode,
+) -> Result<SpeedCaps, CartError> {
+    let len = path.length();
+    let mut seg = CartSegment::new(robot, tool, 0, MotionKind::Lin, path, q_start, mode);
+    if len <= 0.0 {
+        return Ok(SpeedCaps {
+            cruise: f64::INFINITY,
+            constant: f64::INFINITY,
+            end_joints: q_start.to_vec(),
+        });
+    }
+    let scan = seg.scan()?;
+    let min = |c: Vec<f64>| c.into_iter().fold(f64::INFINITY, f64::min);
+    Ok(SpeedCaps {
+        cruise: min(sample_caps(robot, &scan, f64::INFINITY, CRUISE_ACC_SHARE).0),
+        constant: min(sample_caps(robot, &scan, f64::INFINITY, 1.0).0),
+        end_joints: seg.q.clone(),
+    })
 }
 
 fn point_text(f: &Frame) -> String {
@@ -340,7 +492,7 @@ pub struct CartSegment<'r> {
     tool: Frame,
     line: u32,
     kind: MotionKind,
-    path: CartesianPath,
+    path: Box<dyn Geometry>,
     profile: PathProfile,
     h: f64,
     /// The continuing joint solution (the last one computed).
@@ -391,46 +543,30 @@ struct Scan {
 }
 
 impl<'r> CartSegment<'r> {
-    /// Plans the motion along `path` from joints `q_start` (which must place the TCP of `tool`
-    /// on the path's start), with `speeds` and the robot's joint limits. `t0` is the motion's
-    /// start time on the timeline and `cycle` the interpolation cycle: where the scan finds the
+    /// Plans the motion described by `req` (see [`CartRequest`]). Where the scan finds the
     /// joints near their limits, the limits are confirmed at exactly the cycle times that will
     /// be emitted. Returns the segment and, when the joint limits slowed it, what bound.
     pub fn plan(
         robot: &'r Robot,
-        tool: Frame,
-        line: u32,
-        kind: MotionKind,
-        path: CartesianPath,
-        q_start: &[f64],
-        speeds: CartSpeeds,
-        profile_kind: ProfileKind,
-        t0: f64,
-        cycle: Cycle,
-        mode: OriMode,
+        req: CartRequest<'_>,
     ) -> Result<(Self, Option<Slowdown>), CartError> {
-        let n = robot.dof();
-        let len = path.length();
-        let h = STENCIL_STEP.min(len * STENCIL_MAX_SHARE);
-        let mut seg = CartSegment {
-            robot,
+        let CartRequest {
             tool,
             line,
             kind,
             path,
-            profile: PathProfile::Still,
-            h,
-            q: q_start.to_vec(),
-            q_start: q_start.to_vec(),
-            q_end: q_start.to_vec(),
-            d1: vec![0.0; n],
-            d2: vec![0.0; n],
-            jac: Jacobians {
-                axes: vec![AxisWorld::default(); n],
-                j: Matrix6xX::zeros(n),
-            },
+            q_start,
+            speeds,
+            profile: profile_kind,
+            t0,
+            cycle,
             mode,
-        };
+            v_in,
+            v_out,
+        } = req;
+        let n = robot.dof();
+        let len = path.length();
+        let mut seg = CartSegment::new(robot, tool, line, kind, path, q_start, mode);
         if len <= 0.0 {
             return Ok((seg, None));
         }
@@ -438,23 +574,7 @@ impl<'r> CartSegment<'r> {
         let scan = seg.scan()?;
         seg.q_end.clone_from(&seg.q);
         // Per sample: the highest path speed the joint limits allow there.
-        let mut caps = vec![speeds.v; scan.s.len()];
-        let mut cap_by: Vec<Option<(usize, &'static str)>> = vec![None; scan.s.len()];
-        for (i, cap) in caps.iter_mut().enumerate() {
-            for k in 0..n {
-                let lim = robot.limits[k];
-                let (g1, g2) = (scan.d1[i * n + k].abs(), scan.d2[i * n + k].abs());
-                if g1 > 0.0 && LIMIT_MARGIN * lim.max_velocity / g1 < *cap {
-                    *cap = LIMIT_MARGIN * lim.max_velocity / g1;
-                    cap_by[i] = Some((k, "velocity"));
-                }
-                // Half the acceleration budget for the curvature term at cruise speed.
-                if g2 > 0.0 && (0.5 * LIMIT_MARGIN * lim.max_acceleration / g2).sqrt() < *cap {
-                    *cap = (0.5 * LIMIT_MARGIN * lim.max_acceleration / g2).sqrt();
-                    cap_by[i] = Some((k, "acceleration"));
-                }
-            }
-        }
+        let (caps, cap_by) = sample_caps(robot, &scan, speeds.v, CRUISE_ACC_SHARE);
         let (mut bound, mut v) = (None, speeds.v);
         for (i, &c) in caps.iter().enumerate() {
             if let Some((k, lim)) = cap_by[i].filter(|_| c < v) {
@@ -485,21 +605,20 @@ impl<'r> CartSegment<'r> {
                     .max((g2 * caps[i] * caps[i] + g1 * a_local) / lim.max_acceleration);
             }
         }
-        let floor =
-            |path: &CartesianPath, v_now: f64, joint: usize, limit: &'static str, s: f64| {
-                if v_now < SPEED_FLOOR * speeds.v {
-                    Err(CartError::TooSlow {
-                        joint: joint + 1,
-                        limit,
-                        percent: crate::num::fmt_f64((v_now / speeds.v * 1e4).round() / 1e2),
-                        point: point_text(&seg_pose(path, s)),
-                    })
-                } else {
-                    Ok(())
-                }
-            };
+        let floor = |path: &dyn Geometry, v_now: f64, joint: usize, limit: &'static str, s: f64| {
+            if v_now < SPEED_FLOOR * speeds.v {
+                Err(CartError::TooSlow {
+                    joint: joint + 1,
+                    limit,
+                    percent: crate::num::fmt_f64((v_now / speeds.v * 1e4).round() / 1e2),
+                    point: point_text(&seg_pose(path, s)),
+                })
+            } else {
+                Ok(())
+            }
+        };
         if let Some((k, lim, s)) = bound {
-            floor(&seg.path, v, k, lim, s)?;
+            floor(seg.path.as_ref(), v, k, lim, s)?;
         }
         // Where the joints allow less than the programmed speed: slow zones, each crossed at the
         // lowest speed allowed in it (and at its neighbouring samples).
@@ -512,11 +631,20 @@ impl<'r> CartSegment<'r> {
         for round in 0..MAX_REPLANS {
             let local = (profile_kind == ProfileKind::Scurve && !zones.is_empty() && a_local > 0.0)
                 .then(|| {
-                    PathProfile::piecewise(len, &zones, scale, speeds.v * scale, a_local, j_local)
+                    PathProfile::piecewise(
+                        len,
+                        &zones,
+                        scale,
+                        (v_in, v_out),
+                        speeds.v * scale,
+                        a_local,
+                        j_local,
+                    )
                 })
                 .flatten();
-            let uniform = PathProfile::plan(profile_kind, len, v * scale, a, j)
-                .map_err(CartError::Profile)?;
+            let uniform = PathProfile::between(profile_kind, len, (v_in, v_out), v * scale, a, j)
+                .map_err(CartError::Profile)?
+                .ok_or(CartError::Boundary { v_in, v_out })?;
             // The zones help where the slow part is short; take whichever is faster.
             seg.profile = match local {
                 Some(p) if p.duration() < uniform.duration() => p,
@@ -535,7 +663,7 @@ impl<'r> CartSegment<'r> {
                     a_local *= f;
                     j_local *= f;
                     bound = Some((k, limit, s));
-                    floor(&seg.path, v * scale, k, limit, s)?;
+                    floor(seg.path.as_ref(), v * scale, k, limit, s)?;
                 }
             }
         }
@@ -543,9 +671,16 @@ impl<'r> CartSegment<'r> {
         seg.q.copy_from_slice(q_start);
         // A lowered cap slows the motion only if the motion would have reached it: compare with
         // the duration under the programmed speeds alone.
-        let free = PathProfile::plan(profile_kind, len, speeds.v, speeds.a, speeds.j)
-            .map_err(CartError::Profile)?
-            .duration();
+        let free = PathProfile::between(
+            profile_kind,
+            len,
+            (v_in, v_out),
+            speeds.v,
+            speeds.a,
+            speeds.j,
+        )
+        .map_err(CartError::Profile)?
+        .map_or(0.0, |p| p.duration());
         let slowed = seg.profile.duration() > free * (1.0 + SLOWDOWN_REL);
         let reached = (0..=SPEED_PROBES)
             .map(|i| {
@@ -567,9 +702,49 @@ impl<'r> CartSegment<'r> {
         Ok((seg, slowdown))
     }
 
+    fn new(
+        robot: &'r Robot,
+        tool: Frame,
+        line: u32,
+        kind: MotionKind,
+        path: Box<dyn Geometry>,
+        q_start: &[f64],
+        mode: OriMode,
+    ) -> Self {
+        let n = robot.dof();
+        let h = STENCIL_STEP.min(path.length() * STENCIL_MAX_SHARE);
+        CartSegment {
+            robot,
+            tool,
+            line,
+            kind,
+            path,
+            profile: PathProfile::Still,
+            h,
+            q: q_start.to_vec(),
+            q_start: q_start.to_vec(),
+            q_end: q_start.to_vec(),
+            d1: vec![0.0; n],
+            d2: vec![0.0; n],
+            jac: Jacobians {
+                axes: vec![AxisWorld::default(); n],
+                j: Matrix6xX::zeros(n),
+            },
+            mode,
+        }
+    }
+
     /// The path.
-    pub fn path(&self) -> &CartesianPath {
-        &self.path
+    pub fn path(&self) -> &dyn Geometry {
+        self.path.as_ref()
+    }
+
+    /// The joint state at the start of the segment (local time 0).
+    pub fn start_state(&mut self) -> Setpoint {
+        let mut sp = Setpoint::new(self.robot.dof());
+        let _ = self.sample_joints(0.0, &mut sp);
+        self.q.copy_from_slice(&self.q_start.clone());
+        sp
     }
 
     /// The joints at the end of the path: the continuing solution from the start.
@@ -621,7 +796,7 @@ impl<'r> CartSegment<'r> {
     /// Joints at path parameter `s`, continuing from `near`.
     fn solve_at(&self, s: f64, near: &[f64], out: &mut [f64]) -> Result<(), CartError> {
         match self.mode {
-            OriMode::Cartesian => self.ik_into(&seg_pose(&self.path, s), near, out),
+            OriMode::Cartesian => self.ik_into(&seg_pose(self.path.as_ref(), s), near, out),
             OriMode::Joint { from, to } => {
                 let u = self.path.u_at(s.clamp(0.0, self.path.length()));
                 out.copy_from_slice(near);
@@ -645,7 +820,7 @@ impl<'r> CartSegment<'r> {
                         out[k] += dq[k];
                     }
                 }
-                let mut pose = seg_pose(&self.path, s);
+                let mut pose = seg_pose(self.path.as_ref(), s);
                 pose.translation.vector = target;
                 Err(CartError::Unreachable {
                     point: point_text(&pose),
@@ -872,7 +1047,7 @@ fn jacobian_dot_times_qd(
     out
 }
 
-fn seg_pose(path: &CartesianPath, s: f64) -> Frame {
+fn seg_pose(path: &dyn Geometry, s: f64) -> Frame {
     path.pose_at(s.clamp(0.0, path.length()))
 }
 
@@ -890,6 +1065,9 @@ impl Segment for CartSegment<'_> {
         // Planning solved IK at these very cycle times, so this cannot fail; should it anyway,
         // the setpoint keeps the previous cycle's joints rather than inventing new ones.
         let _ = self.sample_joints(t, sp);
+        if let Some(line) = self.path.line_at(self.profile.state_at(t).p) {
+            sp.line = line;
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //! Every motion ends in an exact stop (approximation is not done yet, and says so), so the
 //! robot's actual state is known whenever the interpreter asks for it.
 
-use crate::exec::cart::{CartError, CartSegment, CartSpeeds, OriMode};
+use crate::exec::cart::{CartError, CartRequest, CartSegment, CartSpeeds, OriMode};
 use crate::exec::cycle::Cycle;
 use crate::exec::joint::{AxisLimits, JointPlan, ProfileKind};
 use crate::exec::robot_env::{RobotKin, RunEnv, solve_target};
@@ -495,16 +495,20 @@ impl<'r> Runner<'r> {
         let t0 = self.timeline.now();
         let planned = CartSegment::plan(
             self.robot,
-            m.tool,
-            m.line,
-            kind,
-            path,
-            q0,
-            CartSpeeds { v, a, j },
-            self.opts.profile,
-            t0,
-            self.opts.cycle,
-            mode,
+            CartRequest {
+                tool: m.tool,
+                line: m.line,
+                kind,
+                path: Box::new(path),
+                q_start: q0,
+                speeds: CartSpeeds { v, a, j },
+                profile: self.opts.profile,
+                t0,
+                cycle: self.opts.cycle,
+                mode,
+                v_in: 0.0,
+                v_out: 0.0,
+            },
         );
         let (mut seg, slow) =
             planned.map_err(|e: CartError| reject(m.line, m.col, "E0515", e.to_string()))?;

@@ -18,7 +18,7 @@ use super::{
     BlendError, BlendOutcome, MIN_ZONE_RADIUS, NoBlend, REVERSAL_EPS, Side, ZoneReduction,
 };
 use crate::geom::Frame;
-use crate::motion::path::{COINCIDENT_EPS, CartesianPath, PathParam, PositionPath};
+use crate::motion::path::{COINCIDENT_EPS, CartesianPath, Geometry, PathParam, PositionPath};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 
 /// k(α) = λ/r = K_SCALE·c/(c + K_BEND), c = cos(α/2), for a blend turning α [1]. Fitted to
@@ -318,6 +318,36 @@ impl CornerBlend {
             Translation3::from(self.position_at(l)),
             self.orientation_at(l),
         )
+    }
+}
+
+impl Geometry for CornerBlend {
+    fn length(&self) -> f64 {
+        CornerBlend::length(self)
+    }
+    fn param(&self) -> PathParam {
+        PathParam::ArcLength
+    }
+    fn pose_at(&self, s: f64) -> Frame {
+        CornerBlend::pose_at(self, s.clamp(0.0, CornerBlend::length(self)))
+    }
+    fn position_at(&self, s: f64) -> Vector3<f64> {
+        CornerBlend::position_at(self, s.clamp(0.0, CornerBlend::length(self)))
+    }
+    fn tangent_at(&self, s: f64) -> Vector3<f64> {
+        CornerBlend::tangent_at(self, s.clamp(0.0, CornerBlend::length(self)))
+    }
+    fn second_derivative_at(&self, s: f64) -> Vector3<f64> {
+        CornerBlend::second_derivative_at(self, s.clamp(0.0, CornerBlend::length(self)))
+    }
+    fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
+        CornerBlend::angular_rate_at(self, s.clamp(0.0, CornerBlend::length(self)))
+    }
+    fn tcp_rate(&self) -> f64 {
+        1.0
+    }
+    fn u_at(&self, s: f64) -> f64 {
+        (s / CornerBlend::length(self)).clamp(0.0, 1.0)
     }
 }
 

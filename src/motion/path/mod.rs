@@ -4,11 +4,13 @@
 
 mod arc;
 mod cartesian;
+mod geometry;
 mod line;
 mod orient;
 
 pub use arc::Arc;
 pub use cartesian::{CartesianPath, CircType, OriType, PathParam};
+pub use geometry::{Geometry, Window};
 pub use line::Line;
 pub use orient::{KUKA_TOOL_DIRECTION, OriInterp, OriRates};
 

@@ -1,0 +1,164 @@
+//! What the executor needs from any Cartesian path it samples: a LIN or CIRC, a window of one
+//! (the part between two blends), a blend curve, or a SPLINE block. Every path is a pose
+//! function of one parameter s ∈ [0, length()] with its first two position derivatives and
+//! its angular rate.
+
+use super::{CartesianPath, PathParam};
+use crate::geom::Frame;
+use nalgebra::Vector3;
+
+/// A Cartesian path as the executor samples it.
+pub trait Geometry: std::fmt::Debug {
+    /// Parameter length [m, or rad for `PathParam::OriAngle`].
+    fn length(&self) -> f64;
+    /// What the parameter measures.
+    fn param(&self) -> PathParam;
+    /// Pose at s (clamped to [0, length()]); exactly the end pose at length().
+    fn pose_at(&self, s: f64) -> Frame;
+    /// Position at s [m].
+    fn position_at(&self, s: f64) -> Vector3<f64>;
+    /// dp/ds at s [1].
+    fn tangent_at(&self, s: f64) -> Vector3<f64>;
+    /// d²p/ds² at s [1/m].
+    fn second_derivative_at(&self, s: f64) -> Vector3<f64>;
+    /// World angular velocity per unit s at s [rad/m].
+    fn angular_rate_at(&self, s: f64) -> Vector3<f64>;
+    /// |dp/ds| [1]: 1 for arc length, 0 for a pure reorientation.
+    fn tcp_rate(&self) -> f64;
+    /// The fraction u ∈ [0, 1] of the programmed motion at s (for `#JOINT`, where the wrist
+    /// axes move linearly in u).
+    fn u_at(&self, s: f64) -> f64;
+    /// The source line of the part of the path at s, when the path is made of several
+    /// programmed motions (a SPLINE block); None: the segment's own line.
+    fn line_at(&self, _s: f64) -> Option<u32> {
+        None
+    }
+}
+
+impl Geometry for CartesianPath {
+    fn length(&self) -> f64 {
+        CartesianPath::length(self)
+    }
+    fn param(&self) -> PathParam {
+        CartesianPath::param(self)
+    }
+    fn pose_at(&self, s: f64) -> Frame {
+        CartesianPath::pose_at(self, s.clamp(0.0, CartesianPath::length(self)))
+    }
+    fn position_at(&self, s: f64) -> Vector3<f64> {
+        CartesianPath::position_at(self, s.clamp(0.0, CartesianPath::length(self)))
+    }
+    fn tangent_at(&self, s: f64) -> Vector3<f64> {
+        CartesianPath::tangent_at(self, s)
+    }
+    fn second_derivative_at(&self, s: f64) -> Vector3<f64> {
+        CartesianPath::second_derivative_at(self, s)
+    }
+    fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
+        CartesianPath::angular_rate_at(self, s)
+    }
+    fn tcp_rate(&self) -> f64 {
+        CartesianPath::tcp_rate(self)
+    }
+    fn u_at(&self, s: f64) -> f64 {
+        CartesianPath::u_at(self, s)
+    }
+}
+
+/// The part s ∈ [from, to] of a programmed path, re-parameterised from 0: what is left of a
+/// LIN or CIRC between the blends at its ends.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Window {
+    path: CartesianPath,
+    from: f64,
+    to: f64,
+}
+
+impl Window {
+    /// The part [from, to] of `path` (clamped to the path, `to` ≥ `from`).
+    pub fn new(path: CartesianPath, from: f64, to: f64) -> Window {
+        let len = path.length();
+        let from = from.clamp(0.0, len);
+        let to = to.clamp(from, len);
+        Window { path, from, to }
+    }
+
+    /// The whole path.
+    pub fn whole(path: CartesianPath) -> Window {
+        let len = path.length();
+        Window::new(path, 0.0, len)
+    }
+
+    /// The programmed path.
+    pub fn path(&self) -> &CartesianPath {
+        &self.path
+    }
+
+    /// Where the window starts and ends on the programmed path.
+    pub fn range(&self) -> (f64, f64) {
+        (self.from, self.to)
+    }
+
+    fn on(&self, s: f64) -> f64 {
+        (self.from + s).clamp(self.from, self.to)
+    }
+}
+
+impl Geometry for Window {
+    fn length(&self) -> f64 {
+        self.to - self.from
+    }
+    fn param(&self) -> PathParam {
+        if self.to > self.from {
+            self.path.param()
+        } else {
+            PathParam::Still
+        }
+    }
+    fn pose_at(&self, s: f64) -> Frame {
+        self.path.pose_at(self.on(s))
+    }
+    fn position_at(&self, s: f64) -> Vector3<f64> {
+        self.path.position_at(self.on(s))
+    }
+    fn tangent_at(&self, s: f64) -> Vector3<f64> {
+        self.path.tangent_at(self.on(s))
+    }
+    fn second_derivative_at(&self, s: f64) -> Vector3<f64> {
+        self.path.second_derivative_at(self.on(s))
+    }
+    fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
+        self.path.angular_rate_at(self.on(s))
+    }
+    fn tcp_rate(&self) -> f64 {
+        self.path.tcp_rate()
+    }
+    fn u_at(&self, s: f64) -> f64 {
+        self.path.u_at(self.on(s))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::frame_from_xyzabc;
+    use crate::motion::path::OriType;
+
+    #[test]
+    fn a_window_is_the_path_shifted() {
+        let a = frame_from_xyzabc([0.0, 0.0, 0.0, 0.0, 90.0, 0.0]);
+        let b = frame_from_xyzabc([300.0, 400.0, 0.0, 30.0, 90.0, 0.0]);
+        let p = CartesianPath::lin(&a, &b, OriType::Var).unwrap();
+        let w = Window::new(p.clone(), 0.1, 0.4);
+        assert!((Geometry::length(&w) - 0.3).abs() < 1e-15);
+        for s in [0.0, 0.05, 0.3] {
+            let (x, y) = (Geometry::pose_at(&w, s), p.pose_at(0.1 + s));
+            assert!((x.translation.vector - y.translation.vector).norm() < 1e-15);
+            assert!(x.rotation.angle_to(&y.rotation) < 1e-12);
+            assert_eq!(Geometry::u_at(&w, s), p.u_at(0.1 + s));
+        }
+        // Beyond its ends a window stays on its ends.
+        let end = Geometry::position_at(&w, 1.0);
+        assert!((end - p.position_at(0.4)).norm() < 1e-15);
+    }
+}
