@@ -71,6 +71,7 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, u64
         profile: ProfileKind::Scurve,
         max_time: pendant::exec::run::DEFAULT_MAX_TIME,
         start: None,
+        exact_stops: false,
     };
     let path = std::env::temp_dir().join(format!("pendant_run_bench_{}.csv", std::process::id()));
     let prismatic: Vec<bool> = (0..robot.dof()).map(|i| !robot.is_revolute(i)).collect();

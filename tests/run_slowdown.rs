@@ -30,6 +30,7 @@ fn a_path_near_a_singularity_slows_only_where_it_must() {
         profile: ProfileKind::Scurve,
         max_time: 100.0,
         start: None,
+        exact_stops: false,
     };
     let mut rows = Rows::default();
     let (report, res) = run(&loaded, &robot, &Inputs::none(), &opts, &mut rows);

@@ -120,7 +120,10 @@ struct RunData {
     robot: Robot,
     profile: ProfileKind,
     cycle: Cycle,
+    /// The report without its BLEND entries: one entry per programmed motion and WAIT.
     report: Report,
+    /// The report as written, BLEND entries included.
+    full: Report,
     sps: Vec<Rec>,
     expects: Vec<Expect>,
     events: Vec<(f64, u32, Ev)>,
@@ -312,11 +315,15 @@ fn runs() -> &'static [RunData] {
                         profile,
                         max_time: pendant::exec::run::DEFAULT_MAX_TIME,
                         start: None,
+                        exact_stops: false,
                     };
                     let mut sink = Collect::default();
                     let (report, res) = run(&loaded, &robot, &inputs, &opts, &mut sink);
                     let label = format!("{name} on {r} ({profile:?}, cycle {cycle_text} s)");
                     res.unwrap_or_else(|e| panic!("{label}: {e}"));
+                    let full = report.clone();
+                    let mut report = report;
+                    report.motions.retain(|m| m.kind != "BLEND");
                     let (expects, events) = replay(&robot, &loaded, &inputs, &report);
                     out.push(RunData {
                         label,
@@ -325,6 +332,7 @@ fn runs() -> &'static [RunData] {
                         profile,
                         cycle,
                         report,
+                        full,
                         sps: sink.0,
                         expects,
                         events,
@@ -850,11 +858,11 @@ fn setpoints_carry_their_motions_line_and_kind() {
     }
 }
 
-/// Motions follow each other with exact stops: one's end is the next one's start.
+/// Motions (and the blends between them) follow each other: one's end is the next one's start.
 #[test]
 fn report_motions_are_contiguous() {
     for d in runs() {
-        let m = &d.report.motions;
+        let m = &d.full.motions;
         assert_eq!(m[0].start, 0.0);
         for w in m.windows(2) {
             assert_eq!(
@@ -1045,6 +1053,20 @@ fn cruise_speed_is_the_programmed_speed() {
                     d.label, cmd.line
                 )
             });
+            // A blend at either end takes up to its zone of the motion's length.
+            let fi = d
+                .full
+                .motions
+                .iter()
+                .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
+                .expect("the entry is in the full report");
+            let zone_at = |i: Option<usize>| {
+                i.and_then(|i| d.full.motions.get(i))
+                    .filter(|x| x.kind == "BLEND")
+                    .and_then(|x| x.zone_mm)
+                    .map_or(0.0, |z| z * 1e-3)
+            };
+            let len = len - zone_at(fi.checked_sub(1)) - zone_at(Some(fi + 1));
             // Cruise long enough to hold two setpoints.
             if (len - need) / v > 3.0 * d.cycle.seconds() {
                 let at_v = speeds
@@ -1153,6 +1175,22 @@ fn a_slowdown_warning_means_a_slower_motion() {
             .find(|w| w.code == "W0502" && w.line == m.line && note.contains(&w.message))
             .map(|w| w.message.clone())
     };
+    // A motion blended in or out of depends on its neighbours' speeds too: only motions
+    // between exact stops are compared.
+    let blended = |d: &RunData, mi: usize| -> bool {
+        let m = &d.report.motions[mi];
+        let fi = d
+            .full
+            .motions
+            .iter()
+            .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
+            .expect("the entry is in the full report");
+        let is_blend = |i: Option<usize>| {
+            i.and_then(|i| d.full.motions.get(i))
+                .is_some_and(|x| x.kind == "BLEND")
+        };
+        is_blend(fi.checked_sub(1)) || is_blend(Some(fi + 1))
+    };
     let mut f = Failures::default();
     let mut pairs = 0;
     for d in runs() {
@@ -1174,13 +1212,17 @@ fn a_slowdown_warning_means_a_slower_motion() {
             let Some(message) = slowed(d, mi) else {
                 continue;
             };
+            if blended(d, mi) {
+                continue;
+            }
             let Some((other, b)) = runs().iter().find_map(|e| {
                 let b = e.report.motions.get(mi)?;
                 (e.program == d.program
                     && e.profile == d.profile
                     && e.cycle == d.cycle
                     && b.line == a.line
-                    && slowed(e, mi).is_none())
+                    && slowed(e, mi).is_none()
+                    && !blended(e, mi))
                 .then_some((e, b))
             }) else {
                 continue;
@@ -1295,6 +1337,7 @@ fn every_motion_ends_exactly_on_its_target() {
                     profile: ProfileKind::Scurve,
                     max_time: pendant::exec::run::DEFAULT_MAX_TIME,
                     start: None,
+                    exact_stops: false,
                 };
                 let mut sink = Collect::default();
                 let (report, res) = run(&loaded, &robot, &inputs, &opts, &mut sink);

@@ -66,6 +66,9 @@ pub(crate) struct Args {
     /// Start joints "j1 … jn" (degrees, mm for prismatic joints) instead of the first PTP target.
     #[arg(long)]
     pub(crate) start: Option<String>,
+    /// Ignore every approximation (each motion ends in an exact stop), to compare cycle times.
+    #[arg(long)]
+    pub(crate) exact_stops: bool,
 }
 
 /// Where the setpoints go: a file renamed into place on success, or stdout.
@@ -224,6 +227,7 @@ pub(crate) fn run(args: &Args) -> Status {
             ProfileKind::Quintic => Profile::Quintic,
         },
         max_time: args.max_time,
+        exact_stops: args.exact_stops,
         start,
     };
     let format = match args.format {

@@ -399,6 +399,9 @@ pub struct CartRequest<'a> {
     pub v_in: f64,
     /// Path speed at the end [m/s or rad/s] (0 for an exact stop).
     pub v_out: f64,
+    /// A trial: fail with `CartError::Boundary` when the entry or exit speed is what breaks
+    /// a joint limit, so that the caller can choose lower ones.
+    pub strict: bool,
 }
 
 /// The highest constant path speeds the joint limits allow along a path.
@@ -410,6 +413,28 @@ pub struct SpeedCaps {
     pub constant: f64,
     /// The joints at the end of the path (the continuing solution from the start).
     pub end_joints: Vec<f64>,
+}
+
+/// Whether a path profile of `kind` can go from speed `v_in` [m/s or rad/s] to rest within
+/// `length` without running backwards, under `speeds`.
+pub fn can_stop(kind: ProfileKind, length: f64, v_in: f64, speeds: CartSpeeds) -> bool {
+    if v_in <= 0.0 {
+        return true;
+    }
+    if length <= 0.0 {
+        return false;
+    }
+    matches!(
+        PathProfile::between(
+            kind,
+            length,
+            (v_in, 0.0),
+            speeds.v.max(v_in),
+            speeds.a,
+            speeds.j
+        ),
+        Ok(Some(_))
+    )
 }
 
 /// Share of a joint's acceleration limit the curvature term may use at cruise speed [1].
@@ -563,6 +588,7 @@ impl<'r> CartSegment<'r> {
             mode,
             v_in,
             v_out,
+            strict,
         } = req;
         let n = robot.dof();
         let len = path.length();
@@ -657,6 +683,10 @@ impl<'r> CartSegment<'r> {
                 None => break,
                 Some((ratio, k, limit, s)) => {
                     let f = LIMIT_MARGIN / ratio;
+                    if strict && (v_in > v * scale * f || v_out > v * scale * f) {
+                        // The entry or exit speed itself is too fast for the joints here.
+                        return Err(CartError::Boundary { v_in, v_out });
+                    }
                     scale *= f;
                     a *= f;
                     j *= f;
@@ -743,6 +773,15 @@ impl<'r> CartSegment<'r> {
     pub fn start_state(&mut self) -> Setpoint {
         let mut sp = Setpoint::new(self.robot.dof());
         let _ = self.sample_joints(0.0, &mut sp);
+        self.q.copy_from_slice(&self.q_start.clone());
+        sp
+    }
+
+    /// The joint state at the end of the segment (IK continued from the end of the scan).
+    pub fn end_state(&mut self) -> Setpoint {
+        let mut sp = Setpoint::new(self.robot.dof());
+        self.q.copy_from_slice(&self.q_end.clone());
+        let _ = self.sample_joints(self.profile.duration(), &mut sp);
         self.q.copy_from_slice(&self.q_start.clone());
         sp
     }

@@ -1,10 +1,14 @@
 //! The run: steps the interpreter, plans each command into a segment, places the segments on
 //! the timeline (which streams the setpoints), and keeps the report.
 //!
-//! Every motion ends in an exact stop (approximation is not done yet, and says so), so the
-//! robot's actual state is known whenever the interpreter asks for it.
+//! The advance run: a motion is executed only once the next one is known (or something stops
+//! the advance run), so that an approximated motion can blend into its successor (see
+//! `approx`). Statements that need the robot's actual state end the motion in flight with an
+//! exact stop first, as on a KUKA controller.
 
-use crate::exec::cart::{CartError, CartRequest, CartSegment, CartSpeeds, OriMode};
+use crate::exec::cart::{
+    CartError, CartRequest, CartSegment, CartSpeeds, OriMode, Slowdown, SpeedCaps, speed_caps,
+};
 use crate::exec::cycle::Cycle;
 use crate::exec::joint::{AxisLimits, JointPlan, ProfileKind};
 use crate::exec::robot_env::{RobotKin, RunEnv, solve_target};
@@ -17,9 +21,11 @@ use crate::lang::Loaded;
 use crate::lang::command::{Command, MotionCmd, MoveKind, OriType, Target};
 use crate::lang::inputs::Inputs;
 use crate::lang::interp::Interp;
-use crate::motion::path::{self, CartesianPath};
+use crate::motion::path::{self, CartesianPath, Window};
 use crate::sink::report::{ErrorEntry, Event, EventKind, MotionEntry, Report, Warning};
 use std::io;
+
+mod approx;
 
 /// A speed share at or above this prints as 100 %, so the slow-down is named by the
 /// acceleration instead [1].
@@ -39,6 +45,8 @@ pub struct RunOptions {
     pub max_time: f64,
     /// Start joints (SI) instead of the first PTP target.
     pub start: Option<Vec<f64>>,
+    /// Ignore approximation: every motion ends in an exact stop (to compare cycle times).
+    pub exact_stops: bool,
 }
 
 /// Why a run stopped.
@@ -96,13 +104,61 @@ struct Runner<'r> {
     opts: &'r RunOptions,
     timeline: Timeline,
     report: Report,
-    /// Joints at the current exact stop (None before the start pose is known).
+    /// Joints at the last programmed target (None before the start pose is known): where the
+    /// next motion is planned from.
     q: Option<Vec<f64>>,
+    /// The last motion handed over, not yet run to its end: it may still blend into the next.
+    pending: Option<Pending>,
     /// Line, column and tool of the last motion, for the final resting setpoints.
     last_line: u32,
     last_col: u32,
     last_kind: MotionKind,
     last_tool: Frame,
+}
+
+/// A motion handed over by the interpreter whose end has not been executed yet.
+#[derive(Debug)]
+struct Pending {
+    m: MotionCmd,
+    kind: MotionKind,
+    /// When the robot began it [s] (the report's `start`).
+    start_t: f64,
+    /// Joints at its programmed start and end.
+    q0: Vec<f64>,
+    q1: Vec<f64>,
+    body: Body,
+    /// Notes for its report entry.
+    notes: Vec<String>,
+    /// W0502 already issued for it.
+    slowed: bool,
+    /// `$OUT`, `PULSE` and `MSG` after it: they take effect where it ends (or its blend starts).
+    events: Vec<Command>,
+}
+
+// One pending motion at a time: the size difference costs nothing worth a Box.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug)]
+enum Body {
+    /// A PTP, run from plan time `from` on (after a blend into it).
+    Ptp {
+        plan: JointPlan,
+        limits: Vec<AxisLimits>,
+        from: f64,
+    },
+    /// A LIN or CIRC, run from `from_s` on at speed `v_in` from joints `q_from`.
+    Cart(CartBody),
+}
+
+#[derive(Debug)]
+struct CartBody {
+    path: CartesianPath,
+    speeds: CartSpeeds,
+    mode: OriMode,
+    /// Joint-limit speed caps along the whole path.
+    caps: SpeedCaps,
+    from_s: f64,
+    v_in: f64,
+    q_from: Vec<f64>,
 }
 
 impl<'r> Runner<'r> {
@@ -117,6 +173,7 @@ impl<'r> Runner<'r> {
                 ..Report::default()
             },
             q: opts.start.clone(),
+            pending: None,
             last_line: 0,
             last_col: 1,
             last_kind: MotionKind::Ptp,
@@ -169,6 +226,7 @@ impl<'r> Runner<'r> {
                 break;
             }
         }
+        self.flush(None, "the program ends after it", sink)?;
         let Some(q) = self.q.clone() else {
             return Err(reject(
                 1,
@@ -190,20 +248,23 @@ impl<'r> Runner<'r> {
     }
 
     fn command(&mut self, cmd: Command, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
-        let now = self.timeline.now();
-        let event = |line, what| Event { t: now, line, what };
         match cmd {
-            Command::Motion(m) => self.motion(&m, sink)?,
+            Command::Motion(m) => self.motion(m, sink)?,
             Command::Spline(s) => {
                 return Err(reject(
                     s.line,
                     1,
                     "E0503",
-                    "SPLINE blocks are not supported by the executor yet (approximation and splines are planned work); use LIN and CIRC motions",
+                    "SPLINE blocks are not supported by the executor yet; use LIN and CIRC motions",
                 ));
             }
-            Command::WaitSec { line, seconds } => self.hold(line, seconds, sink)?,
+            Command::WaitSec { line, seconds } => {
+                self.flush(Some(line), "WAIT SEC stops the advance run", sink)?;
+                self.hold(line, seconds, sink)?;
+            }
             Command::WaitUntil { line, t, condition } => {
+                self.flush(Some(line), "WAIT FOR stops the advance run", sink)?;
+                let now = self.timeline.now();
                 let until = t.ok_or_else(|| {
                     reject(
                         line,
@@ -214,7 +275,39 @@ impl<'r> Runner<'r> {
                 })?;
                 self.hold(line, (until - now).max(0.0), sink)?;
             }
-            Command::AdvanceStop { .. } => {}
+            Command::AdvanceStop { line, reason } => {
+                self.flush(
+                    Some(line),
+                    &format!("the statement {reason}, which stops the advance run"),
+                    sink,
+                )?;
+            }
+            Command::Halt { line } => {
+                self.flush(Some(line), "HALT stops the program", sink)?;
+                let now = self.timeline.now();
+                self.report.events.push(Event {
+                    t: now,
+                    line,
+                    what: EventKind::Halt,
+                });
+            }
+            ev @ (Command::Out { .. } | Command::Pulse { .. } | Command::Msg { .. }) => {
+                match &mut self.pending {
+                    Some(p) => p.events.push(ev),
+                    None => {
+                        let now = self.timeline.now();
+                        self.fire(ev, now);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Records an `$OUT`, `PULSE` or `MSG` as taking effect at `t`.
+    fn fire(&mut self, cmd: Command, t: f64) {
+        let event = |line, what| Event { t, line, what };
+        match cmd {
             Command::Out { line, index, value } => {
                 self.report
                     .events
@@ -230,22 +323,22 @@ impl<'r> Runner<'r> {
                     .events
                     .push(event(line, EventKind::Output { index, value }));
                 self.report.events.push(Event {
-                    t: now + seconds,
+                    t: t + seconds,
                     line,
                     what: EventKind::Output {
                         index,
                         value: !value,
                     },
                 });
-                self.report.events.sort_by(|a, b| a.t.total_cmp(&b.t));
             }
             Command::Msg { line, text } => self
                 .report
                 .events
                 .push(event(line, EventKind::Message { text })),
-            Command::Halt { line } => self.report.events.push(event(line, EventKind::Halt)),
+            _ => {}
         }
-        Ok(())
+        // Stable: events at the same time stay in program order.
+        self.report.events.sort_by(|a, b| a.t.total_cmp(&b.t));
     }
 
     fn hold(
@@ -286,12 +379,12 @@ impl<'r> Runner<'r> {
         });
     }
 
-    fn warn(&mut self, line: u32, code: &'static str, message: String) {
+    fn warn(&mut self, line: u32, code: &'static str, message: String, blocked_by: Option<u32>) {
         self.report.warnings.push(Warning {
             line,
             code,
             message,
-            blocked_by: None,
+            blocked_by,
         });
     }
 
@@ -341,7 +434,10 @@ impl<'r> Runner<'r> {
         Ok(q)
     }
 
-    fn motion(&mut self, m: &MotionCmd, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
+    /// A motion: the start pose, or planned from the last programmed target and made the
+    /// pending motion, after the one before it has been run (blended into this one when it
+    /// was approximated and can be).
+    fn motion(&mut self, m: MotionCmd, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
         let Some(q0) = self.q.clone() else {
             // The start pose: the first PTP's target (the usual BCO run to HOME).
             if m.kind != MoveKind::Ptp {
@@ -355,7 +451,7 @@ impl<'r> Runner<'r> {
                     ),
                 ));
             }
-            let q = self.joints_of(m, &m.target, &self.robot.home.clone())?;
+            let q = self.joints_of(&m, &m.target, &self.robot.home.clone())?;
             let t = self.timeline.now();
             self.entry(m.line, "PTP", t, t, Some("start pose".into()));
             let mut pose = Hold::new(self.robot, &m.tool, &q, 0.0, m.line, MotionKind::Ptp);
@@ -365,19 +461,24 @@ impl<'r> Runner<'r> {
             self.last_tool = m.tool;
             return Ok(());
         };
-        let mut note = None;
-        if let Some(a) = m.approx {
-            let text = format!(
-                "{} approximation is not done yet: the motion ends in an exact stop",
-                a.kind.text()
-            );
-            self.warn(m.line, "W0501", text.clone());
-            note = Some(text);
+        let next = self.prepare(m, q0)?;
+        self.q = Some(next.q1.clone());
+        match self.pending.take() {
+            None => self.pending = Some(next),
+            Some(prev) => {
+                let next = self.advance(prev, next, sink)?;
+                self.pending = Some(next);
+            }
         }
-        let (kind_text, kind) = match m.kind {
-            MoveKind::Ptp => ("PTP", MotionKind::Ptp),
-            MoveKind::Lin => ("LIN", MotionKind::Lin),
-            MoveKind::Circ => ("CIRC", MotionKind::Circ),
+        Ok(())
+    }
+
+    /// Plans a motion from the programmed joints `q0` as if it ran on its own.
+    fn prepare(&mut self, m: MotionCmd, q0: Vec<f64>) -> Result<Pending, RunError> {
+        let kind = match m.kind {
+            MoveKind::Ptp => MotionKind::Ptp,
+            MoveKind::Lin => MotionKind::Lin,
+            MoveKind::Circ => MotionKind::Circ,
             other => {
                 return Err(reject(
                     m.line,
@@ -387,23 +488,9 @@ impl<'r> Runner<'r> {
                 ));
             }
         };
-        let (start, end, q1) = if m.kind == MoveKind::Ptp {
-            let q1 = self.joints_of(m, &m.target, &q0)?;
-            let limits: Vec<AxisLimits> = self
-                .robot
-                .limits
-                .iter()
-                .enumerate()
-                .map(|(i, l)| {
-                    let vs = m.vel.axis.get(i).copied().unwrap_or(1.0);
-                    let as_ = m.acc.axis.get(i).copied().unwrap_or(1.0);
-                    AxisLimits {
-                        v: l.max_velocity * vs,
-                        a: l.max_acceleration * as_,
-                        j: l.max_jerk * as_,
-                    }
-                })
-                .collect();
+        let (q1, body) = if m.kind == MoveKind::Ptp {
+            let q1 = self.joints_of(&m, &m.target, &q0)?;
+            let limits = self.ptp_limits(&m);
             let plan =
                 JointPlan::rest_to_rest(self.opts.profile, &q0, &q1, &limits).map_err(|e| {
                     reject(
@@ -413,29 +500,51 @@ impl<'r> Runner<'r> {
                         format!("PTP could not be planned: {e}"),
                     )
                 })?;
-            let mut seg = PtpSegment::new(self.robot, m.tool, m.line, plan);
-            let (s, e) = self.timeline.push(&mut seg, sink)?;
-            (s, e, q1)
+            (
+                q1,
+                Body::Ptp {
+                    plan,
+                    limits,
+                    from: 0.0,
+                },
+            )
         } else {
-            self.cartesian(m, kind, &q0, &mut note, sink)?
+            let body = self.cart_body(&m, &q0)?;
+            (body.caps.end_joints.clone(), Body::Cart(body))
         };
-        self.entry(m.line, kind_text, start, end, note);
-        self.q = Some(q1);
-        self.last_line = m.line;
-        self.last_col = m.col;
-        self.last_kind = kind;
-        self.last_tool = m.tool;
-        Ok(())
+        Ok(Pending {
+            m,
+            kind,
+            start_t: self.timeline.now(),
+            q0,
+            q1,
+            body,
+            notes: Vec::new(),
+            slowed: false,
+            events: Vec::new(),
+        })
     }
 
-    fn cartesian(
-        &mut self,
-        m: &MotionCmd,
-        kind: MotionKind,
-        q0: &[f64],
-        note: &mut Option<String>,
-        sink: &mut dyn SetpointSink,
-    ) -> Result<(f64, f64, Vec<f64>), RunError> {
+    /// The axis limits of a PTP under `$VEL_AXIS` and `$ACC_AXIS`.
+    fn ptp_limits(&self, m: &MotionCmd) -> Vec<AxisLimits> {
+        self.robot
+            .limits
+            .iter()
+            .enumerate()
+            .map(|(i, l)| {
+                let vs = m.vel.axis.get(i).copied().unwrap_or(1.0);
+                let as_ = m.acc.axis.get(i).copied().unwrap_or(1.0);
+                AxisLimits {
+                    v: l.max_velocity * vs,
+                    a: l.max_acceleration * as_,
+                    j: l.max_jerk * as_,
+                }
+            })
+            .collect()
+    }
+
+    /// The geometry, speeds and joint-limit caps of a LIN or CIRC from joints `q0`.
+    fn cart_body(&self, m: &MotionCmd, q0: &[f64]) -> Result<CartBody, RunError> {
         let start = self.robot.fk_tcp(q0, &m.tool);
         let pose = |t: &Target| match t {
             Target::Cartesian { tcp_world, .. } => *tcp_world,
@@ -492,70 +601,166 @@ impl<'r> Runner<'r> {
         } else {
             OriMode::Cartesian
         };
-        let t0 = self.timeline.now();
-        let planned = CartSegment::plan(
+        let caps = speed_caps(self.robot, m.tool, Box::new(path.clone()), q0, mode)
+            .map_err(|e| reject(m.line, m.col, "E0515", e.to_string()))?;
+        Ok(CartBody {
+            path,
+            speeds: CartSpeeds { v, a, j },
+            mode,
+            caps,
+            from_s: 0.0,
+            v_in: 0.0,
+            q_from: q0.to_vec(),
+        })
+    }
+
+    /// Plans the part [from_s, to_s] of a Cartesian motion from its entry speed to `v_out`.
+    fn plan_cart_piece(
+        &self,
+        p: &Pending,
+        c: &CartBody,
+        to_s: f64,
+        v_out: f64,
+        strict: bool,
+    ) -> Result<(CartSegment<'r>, Option<Slowdown>), CartError> {
+        CartSegment::plan(
             self.robot,
             CartRequest {
-                tool: m.tool,
-                line: m.line,
-                kind,
-                path: Box::new(path),
-                q_start: q0,
-                speeds: CartSpeeds { v, a, j },
+                tool: p.m.tool,
+                line: p.m.line,
+                kind: p.kind,
+                path: Box::new(Window::new(c.path.clone(), c.from_s, to_s)),
+                q_start: &c.q_from,
+                speeds: c.speeds,
                 profile: self.opts.profile,
-                t0,
+                t0: self.timeline.now(),
                 cycle: self.opts.cycle,
-                mode,
-                v_in: 0.0,
-                v_out: 0.0,
+                mode: c.mode,
+                v_in: c.v_in,
+                v_out,
+                strict,
             },
-        );
-        let (mut seg, slow) =
-            planned.map_err(|e: CartError| reject(m.line, m.col, "E0515", e.to_string()))?;
-        if let Some(s) = slow {
-            let speed = match s.param {
-                path::PathParam::OriAngle => format!(
-                    "down to {} °/s",
-                    crate::num::fmt_f64((s.param_speed.to_degrees() * 10.0).round() / 10.0)
-                ),
-                _ => format!(
-                    "down to {} mm/s",
-                    crate::num::fmt_f64((s.tcp_speed * 1e4).round() / 10.0)
-                ),
-            };
-            let joint = self
-                .robot
-                .joint_names
-                .get(s.joint)
-                .cloned()
-                .unwrap_or_else(|| format!("{}", s.joint + 1));
-            let pct = |x: f64| crate::num::fmt_f64((x * 1e4).round() / 1e2);
-            let text = if s.share < SHARE_SHOWN_AS_FULL {
-                format!(
-                    "joint {joint} {} limit slows the path to {}% of its programmed speed ({speed})",
-                    s.limit,
-                    pct(s.share)
-                )
-            } else {
-                format!(
-                    "joint {joint} {} limit lowers the path acceleration to {}% of $ACC.CP",
-                    s.limit,
-                    pct(s.acc_share)
-                )
-            };
-            self.warn(m.line, "W0502", text.clone());
-            *note = Some(match note.take() {
-                Some(n) => format!("{n}; {text}"),
-                None => text,
-            });
-        }
-        let q1 = seg.end_joints().to_vec();
-        let (s, e) = self.timeline.push(&mut seg, sink)?;
-        Ok((s, e, q1))
+        )
     }
-}
 
-impl Runner<'_> {
+    /// Runs the pending motion (if any) to an exact stop at its end. When it was approximated,
+    /// says why the blend did not happen: `blocked_by` names the statement that stopped the
+    /// advance run.
+    fn flush(
+        &mut self,
+        blocked_by: Option<u32>,
+        why: &str,
+        sink: &mut dyn SetpointSink,
+    ) -> Result<(), RunError> {
+        let Some(mut p) = self.pending.take() else {
+            return Ok(());
+        };
+        if let Some(a) = p.m.approx {
+            let text = match blocked_by {
+                Some(l) => format!(
+                    "{} approximation did not happen: {why} (line {l}); the motion ends in an exact stop",
+                    a.kind.text()
+                ),
+                None => format!(
+                    "{} approximation did not happen: {why}; the motion ends in an exact stop",
+                    a.kind.text()
+                ),
+            };
+            self.warn(p.m.line, "W0501", text.clone(), blocked_by);
+            p.notes.push(text);
+        }
+        self.run_to_end(p, sink)
+    }
+
+    /// Runs a motion from where it resumes to an exact stop at its end, fires its events there
+    /// and writes its report entry.
+    fn run_to_end(&mut self, mut p: Pending, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
+        let (start, end) = match &p.body {
+            Body::Ptp { plan, from, .. } => {
+                let mut seg = PtpSegment::new(self.robot, p.m.tool, p.m.line, plan.clone())
+                    .window(*from, plan.duration());
+                self.timeline.push(&mut seg, sink)?
+            }
+            Body::Cart(c) => {
+                let len = c.path.length();
+                let (mut seg, slow) = self
+                    .plan_cart_piece(&p, c, len, 0.0, false)
+                    .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))?;
+                self.slowdown(&mut p, slow);
+                self.timeline.push(&mut seg, sink)?
+            }
+        };
+        let _ = start;
+        let t_end = end;
+        for ev in std::mem::take(&mut p.events) {
+            self.fire(ev, t_end);
+        }
+        self.close(p, t_end, None);
+        Ok(())
+    }
+
+    /// Writes the report entry of a finished motion (ending at `end`, approximated with the
+    /// effective zone `zone` when given).
+    fn close(&mut self, p: Pending, end: f64, zone: Option<(Option<f64>, Option<f64>)>) {
+        let note = (!p.notes.is_empty()).then(|| p.notes.join("; "));
+        let (zone_mm, zone_percent) = zone.unwrap_or((None, None));
+        self.report.motions.push(MotionEntry {
+            line: p.m.line,
+            kind: p.kind.as_str(),
+            start: p.start_t,
+            end,
+            approximated: zone.is_some(),
+            zone_mm,
+            zone_percent,
+            note,
+        });
+        self.last_line = p.m.line;
+        self.last_col = p.m.col;
+        self.last_kind = p.kind;
+        self.last_tool = p.m.tool;
+    }
+
+    /// Issues W0502 for a motion slowed by its joints (once per motion).
+    fn slowdown(&mut self, p: &mut Pending, slow: Option<Slowdown>) {
+        let Some(s) = slow else { return };
+        if p.slowed {
+            return;
+        }
+        p.slowed = true;
+        let speed = match s.param {
+            path::PathParam::OriAngle => format!(
+                "down to {} °/s",
+                crate::num::fmt_f64((s.param_speed.to_degrees() * 10.0).round() / 10.0)
+            ),
+            _ => format!(
+                "down to {} mm/s",
+                crate::num::fmt_f64((s.tcp_speed * 1e4).round() / 10.0)
+            ),
+        };
+        let joint = self
+            .robot
+            .joint_names
+            .get(s.joint)
+            .cloned()
+            .unwrap_or_else(|| format!("{}", s.joint + 1));
+        let pct = |x: f64| crate::num::fmt_f64((x * 1e4).round() / 1e2);
+        let text = if s.share < SHARE_SHOWN_AS_FULL {
+            format!(
+                "joint {joint} {} limit slows the path to {}% of its programmed speed ({speed})",
+                s.limit,
+                pct(s.share)
+            )
+        } else {
+            format!(
+                "joint {joint} {} limit lowers the path acceleration to {}% of $ACC.CP",
+                s.limit,
+                pct(s.acc_share)
+            )
+        };
+        self.warn(p.m.line, "W0502", text.clone(), None);
+        p.notes.push(text);
+    }
+
     /// `#JOINT`: the wrist axes go from their start values to those of the end pose's solution
     /// nearest the start (a 6-axis arm with a spherical wrist only).
     fn joint_ori_mode(&self, m: &MotionCmd, q0: &[f64], end: &Frame) -> Result<OriMode, RunError> {

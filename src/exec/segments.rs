@@ -36,26 +36,48 @@ impl TcpProbe {
     }
 }
 
-/// A synchronised PTP motion.
+/// A synchronised joint-space motion: a PTP, the part of one between blends, or a joint-space
+/// blend.
 #[derive(Debug)]
 pub struct PtpSegment<'r> {
     robot: &'r Robot,
     tool: Frame,
     line: u32,
+    kind: MotionKind,
     plan: JointPlan,
+    /// The part of the plan's time the segment runs: [from, until] [s].
+    from: f64,
+    until: f64,
     probe: TcpProbe,
 }
 
 impl<'r> PtpSegment<'r> {
-    /// A PTP along `plan` with `tool` active, for source line `line`.
+    /// A PTP along the whole of `plan` with `tool` active, for source line `line`.
     pub fn new(robot: &'r Robot, tool: Frame, line: u32, plan: JointPlan) -> Self {
+        let until = plan.duration();
         PtpSegment {
             robot,
             tool,
             line,
+            kind: MotionKind::Ptp,
             plan,
+            from: 0.0,
+            until,
             probe: TcpProbe::new(robot.dof()),
         }
+    }
+
+    /// The same motion run only over the plan's times [from, until] (clamped to the plan).
+    pub fn window(mut self, from: f64, until: f64) -> Self {
+        self.until = until.clamp(0.0, self.plan.duration());
+        self.from = from.clamp(0.0, self.until);
+        self
+    }
+
+    /// The kind its setpoints carry (PTP by default; BLEND for a joint-space blend).
+    pub fn with_kind(mut self, kind: MotionKind) -> Self {
+        self.kind = kind;
+        self
     }
 
     /// The joint plan.
@@ -66,16 +88,17 @@ impl<'r> PtpSegment<'r> {
 
 impl Segment for PtpSegment<'_> {
     fn duration(&self) -> f64 {
-        self.plan.duration()
+        self.until - self.from
     }
     fn line(&self) -> u32 {
         self.line
     }
     fn kind(&self) -> MotionKind {
-        MotionKind::Ptp
+        self.kind
     }
     fn sample(&mut self, t: f64, sp: &mut Setpoint) {
-        self.plan.state_at(t, &mut sp.q, &mut sp.qd, &mut sp.qdd);
+        self.plan
+            .state_at(self.from + t, &mut sp.q, &mut sp.qd, &mut sp.qdd);
         self.probe.fill(self.robot, &self.tool, sp);
     }
 }

@@ -1,0 +1,793 @@
+//! Approximation: how the pending motion ends once the next one is known. Two LIN/CIRC
+//! motions blend through the zone sphere along the geometric blend curve (`motion::blend`),
+//! crossed at one constant TCP speed; any blend with a PTP on either side is a jerk-limited
+//! joint-space blend from the incoming motion's state where the window opens to the outgoing
+//! motion's state where it closes (our OTG from a moving state to a moving state). Outside
+//! the window every joint follows the path it would have without approximation.
+//!
+//! When a blend cannot happen the motion ends in an exact stop and the caller says why.
+
+use super::{Body, CartBody, Pending, RunError, Runner, reject};
+use crate::exec::cart::{
+    CartError, CartRequest, CartSegment, CartSpeeds, OriMode, can_stop, speed_caps,
+};
+use crate::exec::joint::JointPlan;
+use crate::exec::segments::PtpSegment;
+use crate::exec::setpoint::{MotionKind, Setpoint};
+use crate::exec::timeline::SetpointSink;
+use crate::lang::command::ApproxKind;
+use crate::motion::blend::{BlendOutcome, CornerBlend, blend_corner};
+use crate::motion::otg::{self, DofInput, Limits1, Sync};
+use crate::motion::path::{Geometry, Window};
+use crate::motion::state::State1;
+use crate::sink::report::MotionEntry;
+use nalgebra::Vector3;
+
+/// Share of the scanned joint-limit caps a blend speed may use: the scan differentiates IK
+/// numerically, the emitted setpoints use the Jacobian, and near singular poses the two differ
+/// by some tenths of a percent [1].
+const JUNCTION_MARGIN: f64 = 0.97;
+/// Steps from unequal entry and exit speeds of a blend to equal ones, and the factor by which
+/// each step shrinks their difference [1].
+const PAIR_STEPS: usize = 8;
+const PAIR_SHRINK: f64 = 0.5;
+/// Each retry lowers the blend speed by this factor [1].
+const SPEED_STEP: f64 = 0.8;
+/// Blend speeds tried before the corner becomes an exact stop.
+const SPEED_TRIES: usize = 40;
+/// Samples of the blend curve for its largest curvature and orientation rate.
+const CURVE_PROBES: usize = 64;
+/// Bisection steps for a time or a path parameter.
+const BISECT: usize = 60;
+/// Coarse steps of the search for where a PTP's TCP crosses the zone sphere.
+const SPHERE_STEPS: usize = 400;
+/// Samples of a joint-space blend checked against the joint position limits.
+const RANGE_PROBES: usize = 256;
+
+/// What became of the corner between two motions.
+enum Outcome {
+    /// Blended: the outgoing motion, now resuming after the blend.
+    Blended(Box<Pending>),
+    /// No blend, and why: both motions back, the incoming one still to run to its end.
+    Not(Box<Pending>, Box<Pending>, String),
+}
+
+impl<'r> Runner<'r> {
+    /// Ends `prev` (blending it into `next` when approximated and possible) and returns `next`
+    /// as the new pending motion.
+    pub(super) fn advance(
+        &mut self,
+        prev: Pending,
+        next: Pending,
+        sink: &mut dyn SetpointSink,
+    ) -> Result<Pending, RunError> {
+        let Some(approx) = prev.m.approx else {
+            self.run_to_end(prev, sink)?;
+            return Ok(restart(next, self.timeline.now()));
+        };
+        let outcome = if self.opts.exact_stops {
+            Outcome::Not(
+                Box::new(prev),
+                Box::new(next),
+                "--exact-stops is given".into(),
+            )
+        } else if prev.m.advance == 0 {
+            Outcome::Not(
+                Box::new(prev),
+                Box::new(next),
+                "$ADVANCE = 0 (the interpreter does not run ahead to the next motion)".into(),
+            )
+        } else if prev.m.tool != next.m.tool {
+            Outcome::Not(
+                Box::new(prev),
+                Box::new(next),
+                "the tool changes at the corner".into(),
+            )
+        } else {
+            match (&prev.body, &next.body) {
+                (Body::Cart(_), Body::Cart(_)) if approx.kind != ApproxKind::Cptp => {
+                    self.cart_blend(prev, next, sink)?
+                }
+                _ => self.joint_blend(prev, next, sink)?,
+            }
+        };
+        match outcome {
+            Outcome::Blended(next) => Ok(*next),
+            Outcome::Not(mut prev, next, why) => {
+                let text = format!(
+                    "{} approximation did not happen: {why}; the motion ends in an exact stop",
+                    approx.kind.text()
+                );
+                self.warn(prev.m.line, "W0501", text.clone(), None);
+                prev.notes.push(text);
+                self.run_to_end(*prev, sink)?;
+                Ok(restart(*next, self.timeline.now()))
+            }
+        }
+    }
+
+    /// The zone radius of an approximated LIN or CIRC [m]: C_DIS and zN as given; C_PTP as
+    /// that share of half the motion; C_ORI where the orientation still to turn equals
+    /// `$APO.CORI`; C_VEL where the exact stop would have slowed to `$APO.CVEL` of the speed.
+    fn zone_radius(p: &Pending, c: &CartBody) -> f64 {
+        let a = p.m.approx.expect("approximated");
+        let len = c.path.length();
+        match a.kind {
+            ApproxKind::Cdis | ApproxKind::Zone => a.value,
+            ApproxKind::Cptp => a.value.min(1.0) * len / 2.0,
+            ApproxKind::Cori => {
+                let angle = c.path.orientation().angle();
+                if angle > 0.0 {
+                    len * (a.value / angle).min(1.0)
+                } else {
+                    len
+                }
+            }
+            ApproxKind::Cvel => stop_distance(a.value.min(1.0) * c.speeds.v, c.speeds),
+        }
+    }
+
+    /// LIN/CIRC → LIN/CIRC through the zone sphere at one constant speed.
+    fn cart_blend(
+        &mut self,
+        mut prev: Pending,
+        mut next: Pending,
+        sink: &mut dyn SetpointSink,
+    ) -> Result<Outcome, RunError> {
+        let (Body::Cart(pc), Body::Cart(nc)) = (&prev.body, &next.body) else {
+            unreachable!("cart_blend takes two Cartesian motions")
+        };
+        let r = Self::zone_radius(&prev, pc);
+        let b: CornerBlend = match blend_corner(&pc.path, &nc.path, r) {
+            Ok(BlendOutcome::Blended(b)) => *b,
+            Ok(BlendOutcome::Exact(why)) => return Ok(not(prev, next, why.to_string())),
+            Err(e) => return Ok(not(prev, next, e.to_string())),
+        };
+        if b.entry().s < pc.from_s {
+            return Ok(not(
+                prev,
+                next,
+                "the zone reaches back into the blend before it".into(),
+            ));
+        }
+        let robot = self.robot;
+        let tool = prev.m.tool;
+        // The joints where the blend starts: the continuing solution along the incoming part.
+        let window = Window::new(pc.path.clone(), pc.from_s, b.entry().s);
+        let window_caps = speed_caps(robot, tool, Box::new(window), &pc.q_from, pc.mode)
+            .map_err(|e| reject(prev.m.line, prev.m.col, "E0515", e.to_string()))?;
+        let q_entry = window_caps.end_joints.clone();
+        let blend_caps = match speed_caps(
+            robot,
+            tool,
+            Box::new(b.clone()),
+            &q_entry,
+            OriMode::Cartesian,
+        ) {
+            Ok(c) => c,
+            Err(e) => {
+                return Ok(not(
+                    prev,
+                    next,
+                    format!("the blend curve cannot be followed: {e}"),
+                ));
+            }
+        };
+        // Cartesian limits on the curve: centripetal acceleration and orientation speed.
+        let (mut k_max, mut w_max) = (0.0f64, 0.0f64);
+        for i in 0..=CURVE_PROBES {
+            let l = b.length() * i as f64 / CURVE_PROBES as f64;
+            k_max = k_max.max(b.curvature_at(l));
+            w_max = w_max.max(b.angular_rate_at(l).norm());
+        }
+        let a_cp = pc.speeds.a.min(nc.speeds.a);
+        let j_cp = pc.speeds.j.min(nc.speeds.j);
+        let ori = prev
+            .m
+            .vel
+            .ori1
+            .min(next.m.vel.ori1)
+            .min(robot.cartesian.max_ori_velocity);
+        // Entry and exit speeds of the blend: each motion's own speed, within the joint caps
+        // of its part and of the curve, the centripetal acceleration and the orientation speed.
+        let mut curve_cap = blend_caps.constant;
+        if k_max > 0.0 {
+            curve_cap = curve_cap.min((a_cp / k_max).sqrt());
+        }
+        if w_max > 0.0 {
+            curve_cap = curve_cap.min(ori / w_max);
+        }
+        let cap_in = pc.speeds.v.min(window_caps.cruise).min(curve_cap) * JUNCTION_MARGIN;
+        let cap_out = nc.speeds.v.min(nc.caps.cruise).min(curve_cap) * JUNCTION_MARGIN;
+        let rest_after = nc.path.length() - b.exit().s;
+        let mut found = None;
+        for (vi, vo) in speed_pairs(cap_in, cap_out, pc.v_in) {
+            if !can_stop(self.opts.profile, rest_after, vo, nc.speeds)
+                || !self.tail_ok(&next, nc, b.exit().s, vo, &blend_caps.end_joints)
+            {
+                continue;
+            }
+            let (seg, slow) = match self.plan_cart_piece(&prev, pc, b.entry().s, vi, true) {
+                Ok(piece) => piece,
+                Err(CartError::Boundary { .. }) => continue,
+                Err(e) => return Err(reject(prev.m.line, prev.m.col, "E0515", e.to_string())),
+            };
+            let t_blend = self.timeline.now() + crate::exec::timeline::Segment::duration(&seg);
+            let planned = CartSegment::plan(
+                robot,
+                CartRequest {
+                    tool,
+                    line: next.m.line,
+                    kind: MotionKind::Blend,
+                    path: Box::new(b.clone()),
+                    q_start: seg.end_joints(),
+                    speeds: CartSpeeds {
+                        v: vi.max(vo),
+                        a: a_cp,
+                        j: j_cp,
+                    },
+                    profile: self.opts.profile,
+                    t0: t_blend,
+                    cycle: self.opts.cycle,
+                    mode: OriMode::Cartesian,
+                    v_in: vi,
+                    v_out: vo,
+                    strict: true,
+                },
+            );
+            match planned {
+                Ok((bseg, _)) => {
+                    found = Some((vo, seg, slow, bseg));
+                    break;
+                }
+                Err(CartError::Boundary { .. }) => {}
+                Err(e) => {
+                    return Ok(not(
+                        prev,
+                        next,
+                        format!("the blend curve cannot be followed: {e}"),
+                    ));
+                }
+            }
+            let _ = seg.end_joints();
+        }
+        let Some((v, mut seg, slow, mut bseg)) = found else {
+            return Ok(not(
+                prev,
+                next,
+                "the motions around the corner are too short to reach a blend speed and stop after it".into(),
+            ));
+        };
+        self.slowdown(&mut prev, slow);
+        let zone = b.zone();
+        if zone.is_reduced() {
+            prev.notes.push(format!(
+                "zone reduced from {} mm to {} mm: {}",
+                mm(zone.requested),
+                mm(zone.effective),
+                reduced_because(zone)
+            ));
+        }
+        let (_, e0) = self.timeline.push(&mut seg, sink)?;
+        let zone_mm = Some(mm(zone.effective));
+        self.end_into_blend(prev, e0, zone_mm, None);
+        let (s1, e1) = self.timeline.push(&mut bseg, sink)?;
+        self.blend_entry(next.m.line, s1, e1, zone_mm, None);
+        let q_exit = bseg.end_joints().to_vec();
+        if let Body::Cart(nc) = &mut next.body {
+            nc.from_s = b.exit().s;
+            nc.v_in = v;
+            nc.q_from = q_exit;
+        }
+        next.start_t = e1;
+        Ok(Outcome::Blended(Box::new(next)))
+    }
+
+    /// Any blend with a PTP on one side (or C_PTP between LIN/CIRC): jerk-limited in joint
+    /// space from the state where the window opens on `prev` to the state where it closes on
+    /// `next`.
+    fn joint_blend(
+        &mut self,
+        mut prev: Pending,
+        mut next: Pending,
+        sink: &mut dyn SetpointSink,
+    ) -> Result<Outcome, RunError> {
+        let approx = prev.m.approx.expect("approximated");
+        let robot = self.robot;
+        let tool = prev.m.tool;
+        let n = robot.dof();
+        let corner = robot.fk_tcp(&prev.q1, &tool).translation.vector;
+        // C_PTP (and C_ORI / C_VEL on a PTP, which use $APO.CPTP): a share of each motion's
+        // path parameter; C_DIS / zN: the zone sphere around the corner.
+        let share = match approx.kind {
+            ApproxKind::Cptp => Some(approx.value.min(1.0)),
+            ApproxKind::Cori | ApproxKind::Cvel if matches!(prev.body, Body::Ptp { .. }) => {
+                Some(prev.m.apo.cptp.min(1.0))
+            }
+            _ => None,
+        };
+        let radius = match (&prev.body, share) {
+            (_, Some(_)) => None,
+            (Body::Cart(c), None) => Some(Self::zone_radius(&prev, c)),
+            (Body::Ptp { .. }, None) => Some(approx.value),
+        };
+        if share.is_some_and(|c| c <= 0.0) || radius.is_some_and(|r| r <= 0.0) {
+            return Ok(not(prev, next, "the zone is 0: no zone".into()));
+        }
+        let mut a = Setpoint::new(n);
+        let mut b = Setpoint::new(n);
+        // The incoming side: the state where the blend begins.
+        let mut piece: Option<CartSegment<'r>> = None;
+        let mut ptp_until = 0.0;
+        // Durations of both motions around the corner: with exact stops, and when blended
+        // (less the blend itself).
+        let (mut exact, mut blended) = (0.0, 0.0);
+        match &prev.body {
+            Body::Ptp { plan, from, .. } => {
+                if plan.duration() <= 0.0 {
+                    return Ok(not(prev, next, "the incoming PTP does not move".into()));
+                }
+                let half = time_at_progress(plan, &prev.q0, &prev.q1, 0.5);
+                let t = match (share, radius) {
+                    (Some(c), _) => time_at_progress(plan, &prev.q0, &prev.q1, 1.0 - c / 2.0),
+                    (_, Some(r)) => sphere_time(self, plan, &tool, &corner, r, half, true),
+                    _ => unreachable!("a share or a radius"),
+                };
+                ptp_until = t.max(half).max(*from);
+                plan.state_at(ptp_until, &mut a.q, &mut a.qd, &mut a.qdd);
+                exact += plan.duration() - from;
+                blended += ptp_until - from;
+            }
+            Body::Cart(c) => {
+                let len = c.path.length();
+                let sigma = match (share, radius) {
+                    (Some(s), _) => s * len / 2.0,
+                    (_, Some(r)) => r.min(len / 2.0),
+                    _ => unreachable!("a share or a radius"),
+                };
+                let s_a = (len - sigma.min(len / 2.0)).max(c.from_s);
+                // No faster than the exact stop could be there, so that the blend never
+                // costs time.
+                let v_cap = c
+                    .speeds
+                    .v
+                    .min(c.caps.cruise)
+                    .min(reach_speed(len - s_a, c.speeds));
+                let mut found = None;
+                for v in speed_candidates(v_cap, c.v_in) {
+                    match self.plan_cart_piece(&prev, c, s_a, v, true) {
+                        Ok(x) => {
+                            found = Some(x);
+                            break;
+                        }
+                        Err(CartError::Boundary { .. }) => {}
+                        Err(e) => {
+                            return Err(reject(prev.m.line, prev.m.col, "E0515", e.to_string()));
+                        }
+                    }
+                }
+                let Some((mut seg, slow)) = found else {
+                    return Ok(not(
+                        prev,
+                        next,
+                        "the incoming motion is too short to blend".into(),
+                    ));
+                };
+                exact += self.exact_duration(&prev, c)?;
+                self.slowdown(&mut prev, slow);
+                a = seg.end_state();
+                blended += crate::exec::timeline::Segment::duration(&seg);
+                piece = Some(seg);
+            }
+        }
+        // The outgoing side: the state where the blend ends.
+        let resume;
+        match &next.body {
+            Body::Ptp { plan, .. } => {
+                if plan.duration() <= 0.0 {
+                    return Ok(not(prev, next, "the outgoing PTP does not move".into()));
+                }
+                let half = time_at_progress(plan, &next.q0, &next.q1, 0.5);
+                let t = match (share, radius) {
+                    (Some(c), _) => time_at_progress(plan, &next.q0, &next.q1, c / 2.0),
+                    (_, Some(r)) => sphere_time(self, plan, &tool, &corner, r, half, false),
+                    _ => unreachable!("a share or a radius"),
+                };
+                let t = t.min(half);
+                plan.state_at(t, &mut b.q, &mut b.qd, &mut b.qdd);
+                exact += plan.duration();
+                blended += plan.duration() - t;
+                resume = Resume::Ptp(t);
+            }
+            Body::Cart(c) => {
+                let len = c.path.length();
+                let s_b = match (share, radius) {
+                    (Some(s), _) => s * len / 2.0,
+                    (_, Some(r)) => exit_param(&c.path, &corner, r.min(len / 2.0), len / 2.0),
+                    _ => unreachable!("a share or a radius"),
+                };
+                let head = Window::new(c.path.clone(), 0.0, s_b);
+                let head_caps = speed_caps(robot, tool, Box::new(head), &c.q_from, c.mode)
+                    .map_err(|e| reject(next.m.line, next.m.col, "E0515", e.to_string()))?;
+                let q_b = head_caps.end_joints.clone();
+                let v_cap = c
+                    .speeds
+                    .v
+                    .min(c.caps.cruise)
+                    .min(reach_speed(s_b, c.speeds));
+                let mut found = None;
+                for v in speed_candidates(v_cap, 0.0) {
+                    let tail = CartBody {
+                        path: c.path.clone(),
+                        speeds: c.speeds,
+                        mode: c.mode,
+                        caps: c.caps.clone(),
+                        from_s: s_b,
+                        v_in: v,
+                        q_from: q_b.clone(),
+                    };
+                    match self.plan_cart_piece(&next, &tail, len, 0.0, true) {
+                        Ok((mut seg, _)) => {
+                            blended += crate::exec::timeline::Segment::duration(&seg);
+                            found = Some((v, seg.start_state()));
+                            break;
+                        }
+                        Err(CartError::Boundary { .. }) => {}
+                        Err(e) => {
+                            return Err(reject(next.m.line, next.m.col, "E0515", e.to_string()));
+                        }
+                    }
+                }
+                let Some((v, state)) = found else {
+                    return Ok(not(
+                        prev,
+                        next,
+                        "the outgoing motion is too short to blend".into(),
+                    ));
+                };
+                b = state;
+                exact += self.exact_duration(&next, c)?;
+                resume = Resume::Cart { s: s_b, v, q: q_b };
+            }
+        }
+        // The blend: every joint from state a to state b, synchronised, under the larger of
+        // the two motions' axis limits.
+        let lim_of = |p: &Pending, i: usize| match &p.body {
+            Body::Ptp { limits, .. } => (limits[i].v, limits[i].a, limits[i].j),
+            Body::Cart(_) => {
+                let l = robot.limits[i];
+                (l.max_velocity, l.max_acceleration, l.max_jerk)
+            }
+        };
+        let dofs: Vec<DofInput> = (0..n)
+            .map(|i| {
+                let (v1, a1, j1) = lim_of(&prev, i);
+                let (v2, a2, j2) = lim_of(&next, i);
+                DofInput {
+                    start: State1 {
+                        p: a.q[i],
+                        v: a.qd[i],
+                        a: a.qdd[i],
+                        ..State1::default()
+                    },
+                    target: State1 {
+                        p: b.q[i],
+                        v: b.qd[i],
+                        a: b.qdd[i],
+                        ..State1::default()
+                    },
+                    limits: Limits1::symmetric(v1.max(v2), a1.max(a2), j1.max(j2)),
+                }
+            })
+            .collect();
+        let traj = match otg::plan(&dofs, Sync::Time) {
+            Ok(t) => t,
+            Err(e) => {
+                return Ok(not(
+                    prev,
+                    next,
+                    format!("the joint-space blend could not be planned: {e}"),
+                ));
+            }
+        };
+        if blended + traj.duration() > exact {
+            return Ok(not(
+                prev,
+                next,
+                format!(
+                    "a joint-space blend would take longer than stopping ({} s against {} s: the joints' jerk limits bind)",
+                    fmt_round(blended + traj.duration()),
+                    fmt_round(exact)
+                ),
+            ));
+        }
+        if let Some(joint) = leaves_range(robot, &traj) {
+            return Ok(not(
+                prev,
+                next,
+                format!("the blend would take joint {joint} outside its range"),
+            ));
+        }
+        // Run: the incoming part, then the blend.
+        let (_, e0) = match piece {
+            Some(mut seg) => self.timeline.push(&mut seg, sink)?,
+            None => {
+                let Body::Ptp { plan, from, .. } = &prev.body else {
+                    unreachable!("no piece means a PTP")
+                };
+                let mut seg = PtpSegment::new(robot, tool, prev.m.line, plan.clone())
+                    .window(*from, ptp_until);
+                self.timeline.push(&mut seg, sink)?
+            }
+        };
+        let dist = (robot.fk_tcp(&a.q, &tool).translation.vector - corner).norm();
+        let zone_mm = Some(mm(dist));
+        let zone_percent = share.map(|c| fmt_round(c * 100.0));
+        self.end_into_blend(prev, e0, zone_mm, zone_percent);
+        let mut bseg = PtpSegment::new(robot, tool, next.m.line, JointPlan::Scurve(traj))
+            .with_kind(MotionKind::Blend);
+        let (s1, e1) = self.timeline.push(&mut bseg, sink)?;
+        self.blend_entry(next.m.line, s1, e1, zone_mm, zone_percent);
+        match (resume, &mut next.body) {
+            (Resume::Ptp(t), Body::Ptp { from, .. }) => *from = t,
+            (Resume::Cart { s, v, q }, Body::Cart(c)) => {
+                c.from_s = s;
+                c.v_in = v;
+                c.q_from = q;
+            }
+            _ => unreachable!("the resume point matches the motion"),
+        }
+        next.start_t = e1;
+        Ok(Outcome::Blended(Box::new(next)))
+    }
+
+    /// The incoming motion ends where its blend starts: its events fire, its entry is written.
+    fn end_into_blend(
+        &mut self,
+        mut prev: Pending,
+        t: f64,
+        zone_mm: Option<f64>,
+        zone_percent: Option<f64>,
+    ) {
+        for ev in std::mem::take(&mut prev.events) {
+            self.fire(ev, t);
+        }
+        self.close(prev, t, Some((zone_mm, zone_percent)));
+    }
+
+    /// How long a LIN/CIRC takes from where it resumes to an exact stop at its end.
+    fn exact_duration(&self, p: &Pending, c: &CartBody) -> Result<f64, RunError> {
+        self.plan_cart_piece(p, c, c.path.length(), 0.0, false)
+            .map(|(seg, _)| crate::exec::timeline::Segment::duration(&seg))
+            .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))
+    }
+
+    /// Whether the outgoing motion, entered at `s` with speed `v` and joints `q`, can run to
+    /// a stop at its end within the joint limits (a trial plan).
+    fn tail_ok(&self, next: &Pending, c: &CartBody, s: f64, v: f64, q: &[f64]) -> bool {
+        let tail = CartBody {
+            path: c.path.clone(),
+            speeds: c.speeds,
+            mode: c.mode,
+            caps: c.caps.clone(),
+            from_s: s,
+            v_in: v,
+            q_from: q.to_vec(),
+        };
+        self.plan_cart_piece(next, &tail, c.path.length(), 0.0, true)
+            .is_ok()
+    }
+
+    fn blend_entry(
+        &mut self,
+        line: u32,
+        start: f64,
+        end: f64,
+        zone_mm: Option<f64>,
+        zone_percent: Option<f64>,
+    ) {
+        self.report.motions.push(MotionEntry {
+            line,
+            kind: "BLEND",
+            start,
+            end,
+            approximated: false,
+            zone_mm,
+            zone_percent,
+            note: None,
+        });
+        self.last_kind = MotionKind::Blend;
+    }
+}
+
+/// Where a motion resumes after a blend.
+enum Resume {
+    /// A PTP at this plan time [s].
+    Ptp(f64),
+    /// A LIN/CIRC at parameter `s` with speed `v`, joints `q`.
+    Cart { s: f64, v: f64, q: Vec<f64> },
+}
+
+fn not(prev: Pending, next: Pending, why: String) -> Outcome {
+    Outcome::Not(Box::new(prev), Box::new(next), why)
+}
+
+/// The motion after an exact stop starts when the one before it ended.
+fn restart(mut next: Pending, t: f64) -> Pending {
+    next.start_t = t;
+    next
+}
+
+/// Entry and exit speeds of a Cartesian blend to try: both caps, then the faster end brought
+/// down towards the slower in steps, then both lower together, then the entry speed.
+fn speed_pairs(cap_in: f64, cap_out: f64, v_in: f64) -> impl Iterator<Item = (f64, f64)> {
+    let lo = cap_in.min(cap_out);
+    (0..PAIR_STEPS)
+        .map(move |k| {
+            let t = PAIR_SHRINK.powi(k as i32);
+            (lo + (cap_in - lo) * t, lo + (cap_out - lo) * t)
+        })
+        .chain((1..SPEED_TRIES).map(move |k| {
+            let v = lo * SPEED_STEP.powi(k as i32);
+            (v, v)
+        }))
+        .chain((v_in > 0.0 && v_in <= lo).then_some((v_in, v_in)))
+}
+
+/// Blend speeds to try: `v` and lower in steps, then the entry speed (cruising through).
+fn speed_candidates(v: f64, v_in: f64) -> impl Iterator<Item = f64> {
+    (0..SPEED_TRIES)
+        .map(move |k| v * SPEED_STEP.powi(k as i32))
+        .chain((v_in > 0.0 && v_in <= v).then_some(v_in))
+}
+
+/// Distance to stop from speed `v` with the jerk-limited ramp of `speeds` (zero acceleration
+/// at both ends) [m].
+fn stop_distance(v: f64, speeds: CartSpeeds) -> f64 {
+    let (a, j) = (speeds.a, speeds.j);
+    if v <= 0.0 {
+        0.0
+    } else if v >= a * a / j {
+        v / 2.0 * (v / a + a / j)
+    } else {
+        v * (v / j).sqrt()
+    }
+}
+
+/// The highest speed reached from rest within `d` (or stopped from within `d`) with the
+/// jerk-limited ramp of `speeds` [m/s]: the inverse of `stop_distance`.
+fn reach_speed(d: f64, speeds: CartSpeeds) -> f64 {
+    if d <= 0.0 {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, speeds.v.max(1e-9));
+    if stop_distance(hi, speeds) <= d {
+        return hi;
+    }
+    for _ in 0..BISECT {
+        let m = 0.5 * (lo + hi);
+        if stop_distance(m, speeds) <= d {
+            lo = m;
+        } else {
+            hi = m;
+        }
+    }
+    lo
+}
+
+/// The plan time at which a PTP has covered the share `f` of its path parameter (the
+/// displacement of its limiting joint).
+fn time_at_progress(plan: &JointPlan, q0: &[f64], q1: &[f64], f: f64) -> f64 {
+    let d = plan.duration();
+    let k = plan.limiting_dof();
+    let span = q1[k] - q0[k];
+    if span == 0.0 {
+        return f * d;
+    }
+    let n = q0.len();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let (mut lo, mut hi) = (0.0, d);
+    for _ in 0..BISECT {
+        let mid = 0.5 * (lo + hi);
+        plan.state_at(mid, &mut q, &mut qd, &mut qdd);
+        if (q[k] - q0[k]) / span < f {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// Where a PTP's TCP crosses the zone sphere of radius `r` around `corner`: entering it for
+/// the incoming motion (searched back from its end, no earlier than `limit`), leaving it for
+/// the outgoing one (searched from its start, no later than `limit`).
+fn sphere_time(
+    run: &Runner<'_>,
+    plan: &JointPlan,
+    tool: &crate::geom::Frame,
+    corner: &Vector3<f64>,
+    r: f64,
+    limit: f64,
+    incoming: bool,
+) -> f64 {
+    let n = run.robot.dof();
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut inside = |t: f64| {
+        plan.state_at(t, &mut q, &mut qd, &mut qdd);
+        (run.robot.fk_tcp(&q, tool).translation.vector - corner).norm() <= r
+    };
+    let d = plan.duration();
+    let (from, to) = if incoming { (d, limit) } else { (0.0, limit) };
+    let step = (to - from) / SPHERE_STEPS as f64;
+    let mut last_in = from;
+    for i in 1..=SPHERE_STEPS {
+        let t = from + step * i as f64;
+        if !inside(t) {
+            // Bisect between the last sample inside and this one outside.
+            let (mut a, mut b) = (last_in, t);
+            for _ in 0..BISECT {
+                let m = 0.5 * (a + b);
+                if inside(m) {
+                    a = m;
+                } else {
+                    b = m;
+                }
+            }
+            return a;
+        }
+        last_in = t;
+    }
+    to
+}
+
+/// The parameter where a path starting at `corner` leaves the sphere of radius `r` (at most
+/// `limit`).
+fn exit_param(path: &dyn Geometry, corner: &Vector3<f64>, r: f64, limit: f64) -> f64 {
+    let (mut a, mut b) = (0.0, limit);
+    if (path.position_at(b) - corner).norm() <= r {
+        return b;
+    }
+    for _ in 0..BISECT {
+        let m = 0.5 * (a + b);
+        if (path.position_at(m) - corner).norm() <= r {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    0.5 * (a + b)
+}
+
+/// The first joint (1-based) a joint-space blend takes outside its position range, if any.
+fn leaves_range(robot: &crate::kinematics::Robot, traj: &otg::Trajectory) -> Option<usize> {
+    let mut st = vec![State1::default(); traj.dofs()];
+    for i in 0..=RANGE_PROBES {
+        traj.state_at(traj.duration() * i as f64 / RANGE_PROBES as f64, &mut st);
+        for (k, s) in st.iter().enumerate() {
+            let l = robot.limits[k];
+            if s.p < l.min - 1e-9 || s.p > l.max + 1e-9 {
+                return Some(k + 1);
+            }
+        }
+    }
+    None
+}
+
+fn mm(x: f64) -> f64 {
+    fmt_round(x * 1e3)
+}
+
+/// Rounded to 1e-6 of the user unit, so that reports do not show SI round-off.
+fn fmt_round(x: f64) -> f64 {
+    (x * 1e6).round() / 1e6
+}
+
+fn reduced_because(zone: &crate::motion::blend::ZoneReduction) -> String {
+    use crate::motion::blend::ZoneLimit;
+    match zone.limit {
+        ZoneLimit::Requested => "as requested".into(),
+        ZoneLimit::HalfMotion { side } => format!("at most half of the {side}"),
+        ZoneLimit::QuarterTurn { side } => format!("at most a quarter turn of the {side}"),
+    }
+}
