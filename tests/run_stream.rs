@@ -1367,3 +1367,153 @@ fn every_motion_ends_exactly_on_its_target() {
     assert!(cuts > 50, "only {cuts} cuts");
     f.assert_none();
 }
+
+/// The index in `d.expects` of the full report's entry `fi` (None for a BLEND).
+fn expect_of(d: &RunData, fi: usize) -> Option<usize> {
+    let m = &d.full.motions[fi];
+    d.report
+        .motions
+        .iter()
+        .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
+}
+
+/// Every Cartesian blend stays inside its zone sphere around the programmed corner, and the
+/// report places it between the two motions it joins, carrying the outgoing motion's line.
+#[test]
+fn cartesian_blends_stay_inside_their_zone() {
+    let mut f = Failures::default();
+    let mut blends = 0;
+    for d in runs() {
+        let full = &d.full.motions;
+        for (fi, b) in full.iter().enumerate().filter(|(_, m)| m.kind == "BLEND") {
+            let (Some(ei), Some(eo)) = (expect_of(d, fi - 1), expect_of(d, fi + 1)) else {
+                f.check(false, || {
+                    format!("{}: BLEND entry {fi} not between motions", d.label)
+                });
+                continue;
+            };
+            f.check(
+                full[fi - 1].approximated && full[fi - 1].end == b.start,
+                || {
+                    format!(
+                        "{}: the motion before BLEND {fi} is not approximated into it",
+                        d.label
+                    )
+                },
+            );
+            f.check(
+                b.line == full[fi + 1].line && b.end == full[fi + 1].start,
+                || format!("{}: BLEND {fi} does not lead into the next motion", d.label),
+            );
+            let (Expect::Motion { cmd: ci, to, .. }, Expect::Motion { cmd: co, .. }) =
+                (&d.expects[ei], &d.expects[eo])
+            else {
+                continue;
+            };
+            let cart = |k: MoveKind| matches!(k, MoveKind::Lin | MoveKind::Circ);
+            let cptp = ci
+                .approx
+                .is_some_and(|a| a.kind == pendant::lang::command::ApproxKind::Cptp);
+            if !(cart(ci.kind) && cart(co.kind)) || cptp {
+                continue;
+            }
+            let r = b.zone_mm.expect("a Cartesian blend has its zone") * 1e-3;
+            let corner = to.translation.vector;
+            for sp in &d.sps {
+                let t = d.cycle.time(sp.k);
+                if b.start <= t && t < b.end {
+                    let dist = (sp.tcp.translation.vector - corner).norm();
+                    f.check(dist <= r + PATH_TOL, || {
+                        format!(
+                            "{} BLEND into line {}: TCP {dist} m from the corner, zone {r} m",
+                            d.label, b.line
+                        )
+                    });
+                }
+            }
+            blends += 1;
+        }
+    }
+    assert!(blends > 30, "only {blends} Cartesian blends checked");
+    f.assert_none();
+}
+
+/// Across every pair of neighbouring setpoints (whatever segments they belong to) the joint
+/// velocity changes by no more than the acceleration limit allows in one cycle, and the
+/// position by what the velocities say: q and qd are continuous through every blend.
+#[test]
+fn q_and_qd_are_continuous_across_every_segment_boundary() {
+    let mut f = Failures::default();
+    for d in runs() {
+        let h = d.cycle.seconds();
+        for (i, w) in d.sps.windows(2).enumerate() {
+            let (a, b) = (&w[0], &w[1]);
+            for (j, l) in d.robot.limits.iter().enumerate() {
+                let amax = l.max_acceleration * (1.0 + LIMIT_REL);
+                let dqd = (b.qd[j] - a.qd[j]).abs();
+                f.check(dqd <= amax * h + FD_ABS, || {
+                    format!(
+                        "{} rows {i}→{} ({:?}→{:?}) joint {}: qd jumps by {dqd}",
+                        d.label,
+                        i + 1,
+                        a.motion,
+                        b.motion,
+                        j + 1
+                    )
+                });
+                let dq = b.q[j] - a.q[j] - h * 0.5 * (a.qd[j] + b.qd[j]);
+                f.check(dq.abs() <= amax * h * h / 2.0 + FD_ABS, || {
+                    format!(
+                        "{} rows {i}→{} ({:?}→{:?}) joint {}: q moves {dq} off its velocities",
+                        d.label,
+                        i + 1,
+                        a.motion,
+                        b.motion,
+                        j + 1
+                    )
+                });
+            }
+        }
+    }
+    f.assert_none();
+}
+
+/// Every program with a blend is faster than the same program with exact stops everywhere.
+#[test]
+fn blended_programs_are_faster_than_exact_stops() {
+    let mut f = Failures::default();
+    let mut compared = 0;
+    for d in runs() {
+        if d.profile != ProfileKind::Scurve
+            || d.cycle.seconds() != 0.004
+            || !d.full.motions.iter().any(|m| m.kind == "BLEND")
+        {
+            continue;
+        }
+        let (_, bytes, inputs) = programs()
+            .into_iter()
+            .find(|p| p.0 == d.program)
+            .expect("the program");
+        let loaded = pendant::lang::load(&bytes);
+        let opts = RunOptions {
+            cycle: d.cycle,
+            profile: d.profile,
+            max_time: pendant::exec::run::DEFAULT_MAX_TIME,
+            start: None,
+            exact_stops: true,
+        };
+        let mut sink = Collect::default();
+        let (exact, res) = run(&loaded, &d.robot, &inputs, &opts, &mut sink);
+        res.unwrap();
+        assert!(!exact.motions.iter().any(|m| m.kind == "BLEND"));
+        f.check(d.report.duration < exact.duration, || {
+            format!(
+                "{}: blended {} s, exact stops {} s",
+                d.label, d.report.duration, exact.duration
+            )
+        });
+        compared += 1;
+    }
+    assert!(compared >= 24, "only {compared} programs compared");
+    f.assert_none();
+}

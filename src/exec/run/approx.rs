@@ -31,6 +31,9 @@ const JUNCTION_MARGIN: f64 = 0.97;
 /// each step shrinks their difference [1].
 const PAIR_STEPS: usize = 8;
 const PAIR_SHRINK: f64 = 0.5;
+/// A joint-space blend is kept unless it would be longer than stopping by more than this
+/// share (round-off) [1].
+const NO_GAIN_REL: f64 = 1e-9;
 /// Each retry lowers the blend speed by this factor [1].
 const SPEED_STEP: f64 = 0.8;
 /// Blend speeds tried before the corner becomes an exact stop.
@@ -252,11 +255,12 @@ impl<'r> Runner<'r> {
             let _ = seg.end_joints();
         }
         let Some((v, mut seg, slow, mut bseg)) = found else {
-            return Ok(not(
-                prev,
-                next,
-                "the motions around the corner are too short to reach a blend speed and stop after it".into(),
-            ));
+            let why = format!(
+                "the motion is too short to change its speed for this corner (entered at {} mm/s, the corner allows {} mm/s) or the next one too short to stop after it",
+                fmt_round(pc.v_in * 1e3),
+                fmt_round(cap_in.min(cap_out) * 1e3)
+            );
+            return Ok(not(prev, next, why));
         };
         self.slowdown(&mut prev, slow);
         let zone = b.zone();
@@ -490,7 +494,7 @@ impl<'r> Runner<'r> {
                 ));
             }
         };
-        if blended + traj.duration() > exact {
+        if blended + traj.duration() > exact * (1.0 + NO_GAIN_REL) {
             return Ok(not(
                 prev,
                 next,
