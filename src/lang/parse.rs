@@ -570,6 +570,17 @@ impl Builder<'_> {
                     match x.as_rule() {
                         Rule::expr => exprs.push(self.expr(x)),
                         Rule::ca => ca = Some(self.expr(kids(x).next().expect("ca"))),
+                        Rule::aux_words => self.diags.push(
+                            Diagnostic::error(
+                                "E0222",
+                                "the auxiliary point cannot be approximated or carry motion words",
+                                self.span(&x),
+                            )
+                            .with_label("after the auxiliary point")
+                            .with_help(
+                                "the auxiliary point only defines the circle: put approximation and speed words after the target, e.g. `CIRC aux, target C_DIS`",
+                            ),
+                        ),
                         _ => words.push(self.word(x)),
                     }
                 }
