@@ -4,4 +4,5 @@ pub mod blend;
 pub mod classic;
 pub mod otg;
 pub mod path;
+pub mod spline;
 pub mod state;

@@ -45,13 +45,13 @@ fn gauss(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 
 /// The arc-length table of one curve: cumulative length at each panel boundary.
 #[derive(Debug, Clone, PartialEq)]
-pub(super) struct ArcLength {
+pub(crate) struct ArcLength {
     /// cum[i] = ℓ(i / PANELS) [m]; cum[0] = 0, cum[PANELS] = total length.
     cum: [f64; PANELS + 1],
 }
 
 impl ArcLength {
-    pub(super) fn new(c: &QuinticBezier) -> Self {
+    pub(crate) fn new(c: &QuinticBezier) -> Self {
         let speed = |u: f64| c.d1(u).norm();
         let mut cum = [0.0; PANELS + 1];
         for i in 0..PANELS {
@@ -62,12 +62,12 @@ impl ArcLength {
     }
 
     /// Total length [m].
-    pub(super) fn total(&self) -> f64 {
+    pub(crate) fn total(&self) -> f64 {
         self.cum[PANELS]
     }
 
     /// ℓ(u) [m], u clamped to [0, 1]; exactly the total at 1.
-    pub(super) fn at(&self, c: &QuinticBezier, u: f64) -> f64 {
+    pub(crate) fn at(&self, c: &QuinticBezier, u: f64) -> f64 {
         if u <= 0.0 {
             return 0.0;
         }
@@ -80,7 +80,7 @@ impl ArcLength {
     }
 
     /// u(ℓ): the parameter at arc length `l` [m] (clamped to [0, total]).
-    pub(super) fn inverse(&self, c: &QuinticBezier, l: f64) -> f64 {
+    pub(crate) fn inverse(&self, c: &QuinticBezier, l: f64) -> f64 {
         let total = self.total();
         if l <= 0.0 {
             return 0.0;

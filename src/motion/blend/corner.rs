@@ -116,6 +116,24 @@ pub fn blend_corner(
     let sigma_b = cut_distance(outgoing.position_path(), r);
     let s_a = (len_in - sigma_a).max(0.0);
     let s_b = sigma_b.min(outgoing.length());
+    Ok(assemble(incoming, outgoing, reduction, corner, s_a, s_b))
+}
+
+/// The blend between the entry at `s_a` on `incoming` and the exit at `s_b` on `outgoing`,
+/// both on the sphere of radius `reduction.effective` around `corner`: the quintic with the
+/// paths' tangent and curvature vector at both ends, end speeds shrunk until the control
+/// points lie in the ball, and the orientation blend. Shared by `blend_corner` and
+/// `blend_paths`, so both give the same curve for the same cuts.
+pub(super) fn assemble(
+    incoming: &dyn Geometry,
+    outgoing: &dyn Geometry,
+    reduction: ZoneReduction,
+    corner: Vector3<f64>,
+    s_a: f64,
+    s_b: f64,
+) -> BlendOutcome {
+    let r = reduction.effective;
+    let len_in = incoming.length();
     let a = incoming.position_at(s_a);
     let b = outgoing.position_at(s_b);
     let (ta, ka) = (incoming.tangent_at(s_a), incoming.second_derivative_at(s_a));
@@ -129,17 +147,17 @@ pub fn blend_corner(
     let Some(lam_a) = fit(lam, |l| {
         inside(ra + ta * (l / 5.0)) && inside(ra + ta * (0.4 * l) + ka * (l * l / 20.0))
     }) else {
-        return Ok(BlendOutcome::Exact(NoBlend::NoFit {
+        return BlendOutcome::Exact(NoBlend::NoFit {
             side: Side::Incoming,
-        }));
+        });
     };
     // Exit end: b4 = B − λt/5, b3 = B − 2λt/5 + λ²κ/20.
     let Some(lam_b) = fit(lam, |l| {
         inside(rb - tb * (l / 5.0)) && inside(rb - tb * (0.4 * l) + kb * (l * l / 20.0))
     }) else {
-        return Ok(BlendOutcome::Exact(NoBlend::NoFit {
+        return BlendOutcome::Exact(NoBlend::NoFit {
             side: Side::Outgoing,
-        }));
+        });
     };
     let curve = QuinticBezier::from_hermite(
         a,
@@ -157,7 +175,7 @@ pub fn blend_corner(
         outgoing.angular_rate_at(s_b),
         arclen.total(),
     );
-    Ok(BlendOutcome::Blended(Box::new(CornerBlend {
+    BlendOutcome::Blended(Box::new(CornerBlend {
         zone: reduction,
         corner,
         entry: PathCut { s: s_a, point: a },
@@ -171,11 +189,11 @@ pub fn blend_corner(
         curve,
         arclen,
         ori,
-    })))
+    }))
 }
 
 /// The angle between two unit vectors, accurate at 0 and π [rad].
-fn turn(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+pub(crate) fn turn(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
     a.cross(b).norm().atan2(a.dot(b))
 }
 

@@ -7,13 +7,18 @@
 
 mod arclen;
 mod corner;
+mod general;
 mod quintic;
 mod rotation;
 mod zone;
 
+pub(crate) use arclen::ArcLength;
+pub(crate) use corner::turn;
 pub use corner::{CornerBlend, EndSpeeds, PathCut, blend_corner};
+pub use general::{blend_paths, blend_paths_within};
 pub use quintic::QuinticBezier;
 pub use rotation::OriBlend;
+pub(crate) use rotation::shortest_log;
 pub use zone::{ZoneLimit, ZoneReduction};
 
 use crate::num::fmt_f64;

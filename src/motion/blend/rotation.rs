@@ -62,7 +62,7 @@ pub(super) fn right_jacobian_inv(phi: &Vector3<f64>) -> Matrix3<f64> {
 }
 
 /// The rotation vector of `q`, angle in [0, π] (the shorter way, as SLERP).
-pub(super) fn shortest_log(q: &UnitQuaternion<f64>) -> Vector3<f64> {
+pub(crate) fn shortest_log(q: &UnitQuaternion<f64>) -> Vector3<f64> {
     let q = q.quaternion();
     let (w, v) = if q.w < 0.0 {
         (-q.w, -q.imag())
@@ -79,7 +79,7 @@ pub(super) fn shortest_log(q: &UnitQuaternion<f64>) -> Vector3<f64> {
 impl OriBlend {
     /// From `q_a` with world angular rate `w_a` [rad/m] at the entry to `q_b` with world rate
     /// `w_b` at the exit, over a blend of `length` > 0 [m].
-    pub(super) fn new(
+    pub(crate) fn new(
         q_a: UnitQuaternion<f64>,
         w_a: Vector3<f64>,
         q_b: UnitQuaternion<f64>,

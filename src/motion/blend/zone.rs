@@ -106,7 +106,7 @@ impl ZoneReduction {
     }
 
     /// Cuts to `bound` when strictly smaller: on a tie the earlier reason stays.
-    fn cap(&mut self, bound: f64, why: ZoneLimit) {
+    pub(super) fn cap(&mut self, bound: f64, why: ZoneLimit) {
         let bound = bound.max(0.0);
         if bound < self.effective {
             self.effective = bound;
