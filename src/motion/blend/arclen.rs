@@ -34,7 +34,7 @@ const GL_W: [f64; 4] = [
 ];
 
 /// ∫ₐᵇ f with one 8-point Gauss–Legendre rule.
-fn gauss(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
+pub(crate) fn gauss(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
     let (m, h) = ((a + b) / 2.0, (b - a) / 2.0);
     let mut sum = 0.0;
     for k in 0..4 {

@@ -255,3 +255,132 @@ impl<'a> View<'a> {
         sigma
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Frame;
+    use crate::motion::blend::{CornerBlend, blend_corner};
+    use crate::motion::path::{CartesianPath, CircType, OriType};
+    use nalgebra::Isometry3;
+
+    fn at(x: f64, y: f64, z: f64) -> Frame {
+        Isometry3::translation(x, y, z)
+    }
+
+    fn lin(a: Frame, b: Frame) -> CartesianPath {
+        CartesianPath::lin(&a, &b, OriType::Var).unwrap()
+    }
+
+    /// The unit circle about the origin in the xy plane, from angle 0 sweeping `deg`.
+    fn circ(deg: f64) -> CartesianPath {
+        let a = deg.to_radians();
+        let p = |t: f64| at(t.cos(), t.sin(), 0.0);
+        let aux = Vector3::new((a / 2.0).cos(), (a / 2.0).sin(), 0.0);
+        CartesianPath::circ(&p(0.0), &aux, &p(a), None, OriType::Var, CircType::Base).unwrap()
+    }
+
+    fn blended(o: BlendOutcome) -> CornerBlend {
+        match o {
+            BlendOutcome::Blended(b) => *b,
+            BlendOutcome::Exact(why) => panic!("no blend: {why}"),
+        }
+    }
+
+    fn same(a: &CornerBlend, b: &CornerBlend) {
+        assert_eq!(a.zone().limit, b.zone().limit);
+        assert!((a.zone().effective - b.zone().effective).abs() < 1e-12);
+        assert!((a.entry().s - b.entry().s).abs() < 1e-12);
+        assert!((a.exit().s - b.exit().s).abs() < 1e-12);
+        for (p, q) in a
+            .curve()
+            .control_points()
+            .iter()
+            .zip(b.curve().control_points())
+        {
+            assert!((p - q).norm() < 1e-12);
+        }
+        assert!((a.length() - b.length()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn lin_lin_matches_blend_corner() {
+        let p = lin(at(0.0, 0.0, 0.0), at(1.0, 0.0, 0.0));
+        let q = lin(at(1.0, 0.0, 0.0), at(1.3, 0.6, 0.2));
+        for zone in [0.01, 0.2, 5.0] {
+            let g = blended(blend_paths(&p, &q, zone).unwrap());
+            same(&g, &blended(blend_corner(&p, &q, zone).unwrap()));
+        }
+    }
+
+    #[test]
+    fn long_arcs_are_cut_at_the_quarter_turn_and_half_way() {
+        // 300°: the quarter turn (r ≤ √2 R); 600°: half way (the chord to 300°, R).
+        let out = |c: &CartesianPath| {
+            let e = c.end_pose().translation.vector;
+            lin(at(e.x, e.y, e.z), at(e.x, e.y, e.z + 10.0))
+        };
+        for (deg, limit, r) in [
+            (
+                300.0,
+                ZoneLimit::QuarterTurn {
+                    side: Side::Incoming,
+                },
+                2f64.sqrt(),
+            ),
+            (
+                600.0,
+                ZoneLimit::HalfMotion {
+                    side: Side::Incoming,
+                },
+                1.0,
+            ),
+        ] {
+            let (c, l) = (circ(deg), out(&circ(deg)));
+            let g = blended(blend_paths(&c, &l, 10.0).unwrap());
+            assert_eq!(g.zone().limit, limit, "{deg}°");
+            assert!((g.zone().effective - r).abs() < 1e-12, "{deg}°");
+            same(&g, &blended(blend_corner(&c, &l, 10.0).unwrap()));
+        }
+    }
+
+    #[test]
+    fn the_reach_limits_the_zone() {
+        let p = lin(at(0.0, 0.0, 0.0), at(1.0, 0.0, 0.0));
+        let q = lin(at(1.0, 0.0, 0.0), at(1.0, 1.0, 0.0));
+        let g = blended(blend_paths_within(&p, 1.0, &q, 0.1, 0.2).unwrap());
+        assert!((g.zone().effective - 0.05).abs() < 1e-15);
+        assert_eq!(
+            g.zone().limit,
+            ZoneLimit::HalfMotion {
+                side: Side::Outgoing
+            }
+        );
+        assert!((g.exit().s - 0.05).abs() < 1e-15);
+    }
+
+    #[test]
+    fn degenerate_corners_match_blend_corner() {
+        let o = at(0.0, 0.0, 0.0);
+        let x = at(1.0, 0.0, 0.0);
+        for (p, q, zone) in [
+            (lin(o, x), lin(x, at(0.5, 0.0, 0.0)), 0.1),
+            (lin(x, x), lin(x, o), 0.1),
+            (lin(o, x), lin(x, at(1.0, 1e-6, 0.0)), 0.1),
+            (lin(o, x), lin(x, at(1.0, 1.0, 0.0)), 0.0),
+        ] {
+            assert_eq!(
+                blend_paths(&p, &q, zone).unwrap(),
+                blend_corner(&p, &q, zone).unwrap()
+            );
+        }
+        let (p, q) = (lin(o, x), lin(at(1.0, 1.0, 0.0), o));
+        assert_eq!(blend_paths(&p, &q, 0.1), blend_corner(&p, &q, 0.1));
+        for bad in [-1.0, f64::NAN] {
+            assert!(matches!(
+                blend_paths(&lin(o, x), &lin(x, o), bad),
+                Err(BlendError::BadZone(_))
+            ));
+        }
+    }
+}

@@ -5,6 +5,7 @@
 //!
 //! See docs/spline.md for the construction and why.
 
+mod arclen;
 mod cubic;
 mod path;
 mod piece;

@@ -274,14 +274,15 @@ fn spl_pieces(
             let (p0, p1) = (run[j], run[j + 1]);
             let h = (p1 - p0).norm();
             let ((a1, a2), (b1, b2)) = (data[j], data[j + 1]);
-            let piece = Piece::curve(QuinticBezier::from_hermite(
-                p0,
-                a1 * h,
-                a2 * (h * h),
-                p1,
-                b1 * h,
-                b2 * (h * h),
-            ));
+            let curve =
+                QuinticBezier::from_hermite(p0, a1 * h, a2 * (h * h), p1, b1 * h, b2 * (h * h));
+            if !curve.control_points().iter().all(finite3) {
+                return Err(SplineError::NonFinite {
+                    line: points[first + j].line,
+                    what: "spline piece (coordinates too large)",
+                });
+            }
+            let piece = Piece::curve(curve);
             if !piece.speed_above(CUSP_RATIO * h) {
                 return Err(SplineError::Cusp {
                     line: points[first + j].line,

@@ -2,7 +2,8 @@
 //! the exact line of an SLIN, the exact arc of an SCIRC, or the quintic piece of an SPL with
 //! its numerical arc-length table.
 
-use crate::motion::blend::{ArcLength, QuinticBezier};
+use super::arclen::PieceLength;
+use crate::motion::blend::QuinticBezier;
 use crate::motion::path::{Arc, Line};
 use nalgebra::Vector3;
 
@@ -16,13 +17,13 @@ pub(super) enum Piece {
     /// SPL: a quintic in u ∈ [0, 1], evaluated in arc length through `arclen`.
     Curve {
         curve: QuinticBezier,
-        arclen: ArcLength,
+        arclen: PieceLength,
     },
 }
 
 impl Piece {
     pub(super) fn curve(curve: QuinticBezier) -> Piece {
-        let arclen = ArcLength::new(&curve);
+        let arclen = PieceLength::new(&curve);
         Piece::Curve { curve, arclen }
     }
 
