@@ -12,7 +12,7 @@ mod quintic;
 mod rotation;
 mod zone;
 
-pub(crate) use arclen::{ArcLength, gauss as gauss_legendre};
+pub(crate) use arclen::gauss as gauss_legendre;
 pub(crate) use corner::turn;
 pub use corner::{CornerBlend, EndSpeeds, PathCut, blend_corner};
 pub use general::{blend_paths, blend_paths_within};
