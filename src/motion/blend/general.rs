@@ -70,7 +70,7 @@ pub fn blend_paths_within(
     let len_in = incoming.length();
     let corner = incoming.position_at(len_in);
     let gap = (outgoing.position_at(0.0) - corner).norm();
-    if !(gap <= COINCIDENT_EPS) {
+    if gap.is_nan() || gap > COINCIDENT_EPS {
         return Err(BlendError::Disjoint { gap });
     }
     let sides = [
@@ -104,7 +104,7 @@ pub fn blend_paths_within(
         }));
     }
     let angle = turn(&incoming.tangent_at(len_in), &outgoing.tangent_at(0.0));
-    if !(angle <= std::f64::consts::PI - REVERSAL_EPS) {
+    if angle.is_nan() || angle > std::f64::consts::PI - REVERSAL_EPS {
         return Ok(BlendOutcome::Exact(NoBlend::Reversal { angle }));
     }
     let sigma_a = sides[0].cut(r);
@@ -185,11 +185,14 @@ impl<'a> View<'a> {
     }
 
     fn find_quarter(&self) -> Option<f64> {
-        if !(self.half > 0.0) {
+        if self.half.is_nan() || self.half <= 0.0 {
             return None;
         }
         let step = self.half / HEADING_SAMPLES as f64;
-        let below = |sigma: f64| !(self.cos_heading(sigma) >= FRAC_1_SQRT_2);
+        let below = |sigma: f64| {
+            let c = self.cos_heading(sigma);
+            c.is_nan() || c < FRAC_1_SQRT_2
+        };
         let k = (1..=HEADING_SAMPLES).find(|&k| below(step * k as f64))?;
         let (mut lo, mut hi) = (step * (k - 1) as f64, step * k as f64);
         for _ in 0..BISECT_STEPS {

@@ -83,7 +83,7 @@ impl PieceLength {
 
     /// ℓ(u) [m], u clamped to [0, 1]; exactly the total at 1.
     pub(super) fn at(&self, c: &QuinticBezier, u: f64) -> f64 {
-        if !(u > 0.0) {
+        if u.is_nan() || u <= 0.0 {
             return 0.0;
         }
         if u >= 1.0 {
@@ -96,7 +96,7 @@ impl PieceLength {
     /// u(ℓ) for `l` [m] (clamped to [0, total]).
     pub(super) fn inverse(&self, c: &QuinticBezier, l: f64) -> f64 {
         let total = self.total();
-        if !(l > 0.0) {
+        if l.is_nan() || l <= 0.0 {
             return 0.0;
         }
         if l >= total {
@@ -144,7 +144,8 @@ fn refine(
     let whole = gauss_legendre(f, a, b);
     let m = (a + b) / 2.0;
     let (left, right) = (gauss_legendre(f, a, m), gauss_legendre(f, m, b));
-    if depth > 0 && us.len() < 2 * MAX_PANELS && !((whole - left - right).abs() <= tol) {
+    let diff = (whole - left - right).abs();
+    if depth > 0 && us.len() < 2 * MAX_PANELS && (diff.is_nan() || diff > tol) {
         refine(f, a, m, tol, depth - 1, us, cum);
         refine(f, m, b, tol, depth - 1, us, cum);
     } else {

@@ -40,6 +40,12 @@ pub struct SplinePath {
     end: Frame,
 }
 
+/// Whether `a` is within `SPLINE_COINCIDENT_EPS` of `b` (or their distance is NaN).
+fn too_close(a: Vector3<f64>, b: Vector3<f64>) -> bool {
+    let d = (a - b).norm();
+    d.is_nan() || d < SPLINE_COINCIDENT_EPS
+}
+
 fn finite3(v: &Vector3<f64>) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -80,13 +86,13 @@ impl SplinePath {
             let coincident = || SplineError::Coincident { line };
             let piece = match pt.kind {
                 SplineKind::Spl => {
-                    if !((target - prev).norm() >= SPLINE_COINCIDENT_EPS) {
+                    if too_close(target, prev) {
                         return Err(coincident());
                     }
                     None
                 }
                 SplineKind::Slin => {
-                    if !((target - prev).norm() >= SPLINE_COINCIDENT_EPS) {
+                    if too_close(target, prev) {
                         return Err(coincident());
                     }
                     let l = Line::new(prev, target).map_err(|_| non_finite("line length"))?;
