@@ -333,3 +333,58 @@ proptest! {
         }
     }
 }
+
+/// Figures for docs/spline.md (not a check):
+/// `cargo test --release --test spline_props figures -- --ignored --nocapture`.
+#[test]
+#[ignore]
+fn figures() {
+    let mut r = ChaCha8Rng::seed_from_u64(6);
+    let (mut built, mut cusps, mut segments) = (0, 0, 0);
+    let (mut miss, mut turn, mut ori_miss) = (0f64, 0f64, 0f64);
+    let mut kappa_len = Vec::new();
+    for _ in 0..CASES {
+        let (start, points) = block(&mut r);
+        let Ok(path) = SplinePath::new(&start, &points) else {
+            cusps += 1;
+            continue;
+        };
+        built += 1;
+        segments += points.len();
+        let mut prev = start.translation.vector;
+        for (i, p) in points.iter().enumerate() {
+            let node = match p.kind {
+                SplineKind::Scirc { aux, ca } => {
+                    Arc::through(prev, aux, p.target.translation.vector, ca)
+                        .unwrap()
+                        .end()
+                }
+                _ => p.target.translation.vector,
+            };
+            let s = path.point_params()[i + 1];
+            miss = miss.max((path.position_at(s) - node).norm());
+            ori_miss = ori_miss.max(path.pose_at(s).rotation.angle_to(&p.target.rotation));
+            prev = node;
+        }
+        for (i, t) in path.tangent_turns().iter().enumerate() {
+            let smooth = matches!(points[i].kind, SplineKind::Spl)
+                || matches!(points[i + 1].kind, SplineKind::Spl);
+            if smooth {
+                turn = turn.max(*t);
+            }
+        }
+        let len = path.length();
+        let kmax = (0..=2000)
+            .map(|k| path.second_derivative_at(len * k as f64 / 2000.0).norm())
+            .fold(0.0, f64::max);
+        kappa_len.push(kmax * len);
+    }
+    kappa_len.sort_by(f64::total_cmp);
+    println!(
+        "{built} blocks ({segments} segments), {cusps} cusps; max point miss {miss:e} m, \
+         max orientation miss {ori_miss:e} rad, max tangent turn at smooth joins {turn:e} rad; \
+         max κ·L median {:.1}, max {:.1}",
+        kappa_len[kappa_len.len() / 2],
+        kappa_len[kappa_len.len() - 1]
+    );
+}
