@@ -4,7 +4,8 @@
 //! sides), lines straight and arcs on their circle within 1e-9 m, the parameter the arc
 //! length (central differences of the position against the chord of a curve of that
 //! curvature), orientation through every programmed orientation with a continuous angular
-//! rate, and no NaN. A proptest feeds arbitrary (often degenerate) blocks: an error or a
+//! rate, and no NaN. A proptest feeds arbitrary (often degenerate: NaN, huge, repeated or
+//! reversed points) blocks: an error or a
 //! finite path, never a panic.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
@@ -275,16 +276,16 @@ fn a_circle_of_spl_points_stays_near_the_circle() {
 /// Coordinates on a coarse grid, so that coincident and collinear points are common.
 fn coord() -> impl Strategy<Value = f64> {
     prop_oneof![
-        (-3i32..=3).prop_map(|i| i as f64 * 0.1),
-        -1.0f64..1.0,
-        Just(f64::NAN),
-        Just(1e300),
+        8 => (-3i32..=3).prop_map(|i| i as f64 * 0.1),
+        8 => -1.0f64..1.0,
+        1 => Just(f64::NAN),
+        1 => Just(1e300),
     ]
 }
 
 fn point() -> impl Strategy<Value = (u8, [f64; 3], [f64; 3], Option<f64>, [f64; 3])> {
     (
-        0u8..3,
+        0u8..5,
         [coord(), coord(), coord()],
         [coord(), coord(), coord()],
         prop_oneof![Just(None), (-10.0f64..10.0).prop_map(Some)],
@@ -299,22 +300,29 @@ proptest! {
         pts in proptest::collection::vec(point(), 0..6),
     ) {
         let start = frame(Vector3::zeros(), UnitQuaternion::identity());
-        let points: Vec<_> = pts
-            .iter()
-            .enumerate()
-            .map(|(i, (k, p, aux, ca, rv))| SplinePoint {
-                kind: match k {
-                    0 => SplineKind::Spl,
-                    1 => SplineKind::Slin,
-                    _ => SplineKind::Scirc { aux: Vector3::from(*aux), ca: *ca },
-                },
-                target: frame(
-                    Vector3::from(*p),
-                    UnitQuaternion::from_scaled_axis(Vector3::from(*rv)),
-                ),
+        // Kind 3 repeats the point before (coincident points), 4 reverses the last step
+        // (a cusp when it is an SPL).
+        let mut points: Vec<SplinePoint> = Vec::new();
+        for (i, (k, p, aux, ca, rv)) in pts.iter().enumerate() {
+            let prev = points.last().map_or(start, |q| q.target).translation.vector;
+            let before = if points.len() >= 2 {
+                points[points.len() - 2].target.translation.vector
+            } else {
+                start.translation.vector
+            };
+            let (kind, pos) = match k {
+                0 => (SplineKind::Spl, Vector3::from(*p)),
+                1 => (SplineKind::Slin, Vector3::from(*p)),
+                2 => (SplineKind::Scirc { aux: Vector3::from(*aux), ca: *ca }, Vector3::from(*p)),
+                3 => (SplineKind::Spl, prev),
+                _ => (SplineKind::Spl, before),
+            };
+            points.push(SplinePoint {
+                kind,
+                target: frame(pos, UnitQuaternion::from_scaled_axis(Vector3::from(*rv))),
                 line: i as u32 + 1,
-            })
-            .collect();
+            });
+        }
         if let Ok(path) = SplinePath::new(&start, &points) {
             let len = path.length();
             prop_assert!(len.is_finite() && len > 0.0);
