@@ -4,9 +4,8 @@
 //! sides), lines straight and arcs on their circle within 1e-9 m, the parameter the arc
 //! length (central differences of the position against the chord of a curve of that
 //! curvature), orientation through every programmed orientation with a continuous angular
-//! rate, and no NaN. A proptest feeds arbitrary (often degenerate: NaN, huge, repeated or
-//! reversed points) blocks: an error or a
-//! finite path, never a panic.
+//! rate, and no NaN. A proptest feeds arbitrary, often degenerate blocks (NaN, huge,
+//! repeated or reversed points): an error or a finite path, never a panic.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use pendant::motion::path::{Arc, Geometry};
