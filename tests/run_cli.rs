@@ -31,9 +31,8 @@ fn pendant(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// Programs the executor cannot run yet: `glue_spline` is a SPLINE block, rejected (E0503)
-/// until blending exists (`the_spline_program_is_rejected_until_splines_run` keeps this honest).
-const NOT_RUN: [&str; 1] = ["glue_spline.pnd"];
+/// Programs the executor cannot run (none: every program runs).
+const NOT_RUN: [&str; 0] = [];
 
 /// Every program in programs/ that the executor runs, by stem, sorted.
 fn programs() -> Vec<String> {
@@ -113,21 +112,33 @@ fn every_program_runs_and_matches_its_snapshots() {
     }
 }
 
-/// The one program left out of the runs is left out for its stated reason: once the executor
-/// runs SPLINE blocks this fails, and `NOT_RUN` must shrink.
+/// A SPLINE block with two identical consecutive points is rejected with its line, and no
+/// setpoint file is left.
 #[test]
-fn the_spline_program_is_rejected_until_splines_run() {
-    let dir = scratch("spline");
-    for robot in ROBOTS {
-        let (o, csv, _) = run_program("glue_spline", robot, &dir, &[]);
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(1), "{robot}: {err}");
-        assert!(
-            err.contains("[E0503]") && err.contains("SPLINE"),
-            "{robot}: {err}"
-        );
-        assert!(!csv.exists());
-    }
+fn a_spline_block_with_coincident_points_is_rejected() {
+    let dir = scratch("spline_bad");
+    let prog = dir.join("bad_spline.pnd");
+    std::fs::write(
+        &prog,
+        "DEF bad_spline()\n  PTP {X 350, Y 0, Z 300, A 0, B 100, C 0}\n  SPLINE\n    SPL {X 400, Y 40, Z 300}\n    SPL {X 400, Y 40, Z 300}\n  ENDSPLINE\nEND\n",
+    )
+    .unwrap();
+    let csv = dir.join("bad.csv");
+    let o = pendant(&[
+        "run",
+        prog.to_str().unwrap(),
+        "--robot",
+        "kr6_r900",
+        "-o",
+        csv.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("[E0516]") && err.contains("line 5") && err.contains("coincides"),
+        "{err}"
+    );
+    assert!(!csv.exists());
 }
 
 #[test]

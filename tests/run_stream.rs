@@ -26,10 +26,8 @@ use std::f64::consts::TAU;
 use std::io;
 use std::sync::OnceLock;
 
-/// Programs the executor cannot run yet, each with the reason: `glue_spline` is a SPLINE block,
-/// which the executor rejects (E0503) until blending exists; its trace is snapshotted in
-/// `lang_programs`, and `run_cli` checks that it is still rejected.
-const NOT_RUN: [&str; 1] = ["glue_spline.pnd"];
+/// Programs the executor cannot run (none: every program runs).
+const NOT_RUN: [&str; 0] = [];
 /// Robots every program must run on.
 const ROBOTS: [&str; 3] = ["kr6_r900", "ur5e", "irb120"];
 /// Profiles; each changes PTP motions and the path parameter of LIN/CIRC.
@@ -103,6 +101,13 @@ enum Expect {
     },
     /// A WAIT holding at `at`.
     Wait { line: u32, at: Frame },
+    /// A SPLINE block from `from` through its programmed points (pose, line, segment kind).
+    Spline {
+        line: u32,
+        from: Frame,
+        points: Vec<pendant::motion::spline::SplinePoint>,
+        tool: Frame,
+    },
 }
 
 /// An expected event: time, line, and what.
@@ -286,7 +291,44 @@ fn replay(
                 break;
             }
             Command::AdvanceStop { .. } => {}
-            Command::Spline(_) => panic!("no SPLINE in the programs that run"),
+            Command::Spline(b) => {
+                use pendant::motion::spline::{SplineKind, SplinePoint};
+                let tool = b.segments.last().expect("a point").tool;
+                let points: Vec<SplinePoint> = b
+                    .segments
+                    .iter()
+                    .map(|c| SplinePoint {
+                        kind: match c.kind {
+                            MoveKind::Slin => SplineKind::Slin,
+                            MoveKind::Scirc => SplineKind::Scirc {
+                                aux: pose_of(robot, c.aux.as_ref().unwrap(), &c.tool)
+                                    .translation
+                                    .vector,
+                                ca: c.ca,
+                            },
+                            _ => SplineKind::Spl,
+                        },
+                        target: pose_of(robot, &c.target, &c.tool),
+                        line: c.line,
+                    })
+                    .collect();
+                let to = points.last().unwrap().target;
+                expects.push(Expect::Spline {
+                    line: b.line,
+                    from: pose,
+                    points,
+                    tool,
+                });
+                env.now = report
+                    .motions
+                    .get(mi)
+                    .expect("a report entry per motion")
+                    .end;
+                mi += 1;
+                let near = env.q.clone().unwrap_or_else(|| robot.home.clone());
+                env.q = Some(robot.ik_near(&to, &tool, &near).unwrap());
+                pose = to;
+            }
         }
     }
     events.sort_by(|a, b| a.0.total_cmp(&b.0));
@@ -404,6 +446,7 @@ fn every_program_runs_on_every_robot_and_profile() {
             let (line, kind) = match e {
                 Expect::Motion { cmd, .. } => (cmd.line, cmd.kind.text()),
                 Expect::Wait { line, .. } => (*line, "WAIT"),
+                Expect::Spline { line, .. } => (*line, "SPLINE"),
             };
             assert_eq!((m.line, m.kind), (line, kind), "{}", d.label);
         }
@@ -774,6 +817,9 @@ fn final_states_are_exactly_on_target_at_rest() {
             .rev()
             .find_map(|e| match e {
                 Expect::Motion { cmd, to, .. } => Some((cmd.tool, *to)),
+                Expect::Spline { tool, points, .. } => {
+                    Some((*tool, points.last().expect("a point").target))
+                }
                 _ => None,
             })
             .unwrap();
@@ -797,6 +843,7 @@ fn final_states_are_exactly_on_target_at_rest() {
         for (_, sp, mi, e) in inside(d) {
             match e {
                 Expect::Motion { cmd, .. } => tool = cmd.tool,
+                Expect::Spline { tool: t, .. } => tool = *t,
                 Expect::Wait { at, .. } => {
                     let _ = mi;
                     at_rest(sp, &tool, at, "WAIT");
@@ -846,14 +893,41 @@ fn setpoints_carry_their_motions_line_and_kind() {
             "{}",
             d.label
         );
-        for (i, sp, mi, _) in inside(d) {
+        for (i, sp, mi, e) in inside(d) {
             let m = &d.report.motions[mi];
+            if let Expect::Spline { points, .. } = e {
+                // A block's rows carry the line of the segment traversed (checked in detail by
+                // `spline_setpoints_lie_on_the_curve_through_every_point`).
+                assert_eq!(sp.motion, MotionKind::Spline, "{} row {i}", d.label);
+                assert!(
+                    points.iter().any(|p| p.line == sp.line),
+                    "{} row {i}: line {} is no point of the block",
+                    d.label,
+                    sp.line
+                );
+                continue;
+            }
             assert_eq!(
                 (sp.line, sp.motion.as_str()),
                 (m.line, m.kind),
                 "{} row {i}",
                 d.label
             );
+        }
+        // Rows inside a blend carry BLEND and the line of the motion it blends into.
+        for b in d.full.motions.iter().filter(|m| m.kind == "BLEND") {
+            for sp in d.sps.iter().filter(|sp| {
+                let t = d.cycle.time(sp.k);
+                b.start <= t && t < b.end
+            }) {
+                assert_eq!(
+                    (sp.line, sp.motion),
+                    (b.line, MotionKind::Blend),
+                    "{} k {}",
+                    d.label,
+                    sp.k
+                );
+            }
         }
     }
 }
@@ -1515,5 +1589,90 @@ fn blended_programs_are_faster_than_exact_stops() {
         compared += 1;
     }
     assert!(compared >= 24, "only {compared} programs compared");
+    f.assert_none();
+}
+
+/// SPLINE setpoints lie on the spline through the programmed points (1e-6 mm), the spline
+/// passes every programmed point (1e-6 mm), and each row carries the line of the SPL, SLIN or
+/// SCIRC segment being traversed.
+#[test]
+fn spline_setpoints_lie_on_the_curve_through_every_point() {
+    use pendant::motion::path::Geometry;
+    use pendant::motion::spline::SplinePath;
+    let mut f = Failures::default();
+    let mut rows = 0;
+    for d in runs() {
+        for (mi, e) in d.expects.iter().enumerate() {
+            let Expect::Spline {
+                from, points, tool, ..
+            } = e
+            else {
+                continue;
+            };
+            let path = SplinePath::new(from, points).expect("the block's spline");
+            let g: &dyn Geometry = &path;
+            for (p, s) in points.iter().zip(&path.point_params()[1..]) {
+                let miss = (g.position_at(*s) - p.target.translation.vector).norm();
+                f.check(miss <= PATH_TOL, || {
+                    format!(
+                        "{} line {}: the curve misses the point by {miss} m",
+                        d.label, p.line
+                    )
+                });
+            }
+            let m = &d.report.motions[mi];
+            let mut s_last: Option<f64> = None;
+            for sp in d.sps.iter().filter(|sp| {
+                let t = d.cycle.time(sp.k);
+                m.start <= t && t < m.end
+            }) {
+                let x = d.robot.fk_tcp(&sp.q, tool).translation.vector;
+                // The nearest point of the curve, searched forward from the last one (over the
+                // whole curve for the first row: a blend may have entered it anywhere).
+                let (lo, hi) = match s_last {
+                    Some(s) => (s, (s + 0.01).min(g.length())),
+                    None => (0.0, g.length()),
+                };
+                let samples = if s_last.is_some() { 200 } else { 20_000 };
+                let dist = |s: f64| (g.position_at(s) - x).norm();
+                let mut best = lo;
+                for i in 0..=samples {
+                    let s = lo + (hi - lo) * i as f64 / samples as f64;
+                    if dist(s) < dist(best) {
+                        best = s;
+                    }
+                }
+                let step = (hi - lo) / samples as f64;
+                let (mut a, mut b) = ((best - step).max(0.0), (best + step).min(g.length()));
+                for _ in 0..100 {
+                    let (m1, m2) = (a + (b - a) / 3.0, b - (b - a) / 3.0);
+                    if dist(m1) < dist(m2) {
+                        b = m2;
+                    } else {
+                        a = m1;
+                    }
+                }
+                let s = 0.5 * (a + b);
+                s_last = Some(s);
+                f.check(dist(s) <= PATH_TOL, || {
+                    format!("{} k {}: {} m off the spline", d.label, sp.k, dist(s))
+                });
+                let want = g.line_at(s).expect("a segment line");
+                f.check(
+                    sp.line == want
+                        || (g.line_at(s + 1e-7) == Some(sp.line))
+                        || (g.line_at((s - 1e-7).max(0.0)) == Some(sp.line)),
+                    || {
+                        format!(
+                            "{} k {}: line {} on the segment of line {want}",
+                            d.label, sp.k, sp.line
+                        )
+                    },
+                );
+                rows += 1;
+            }
+        }
+    }
+    assert!(rows > 1000, "only {rows} spline rows checked");
     f.assert_none();
 }

@@ -18,10 +18,11 @@ use crate::exec::timeline::{SetpointSink, Timeline};
 use crate::geom::Frame;
 use crate::kinematics::Robot;
 use crate::lang::Loaded;
-use crate::lang::command::{Command, MotionCmd, MoveKind, OriType, Target};
+use crate::lang::command::{Command, MotionCmd, MoveKind, OriType, SplineBlock, Target};
 use crate::lang::inputs::Inputs;
 use crate::lang::interp::Interp;
-use crate::motion::path::{self, CartesianPath, Window};
+use crate::motion::path::{self, CartesianPath, Geometry, Window};
+use crate::motion::spline::{SplineKind, SplinePath, SplinePoint, SplineWindow};
 use crate::sink::report::{ErrorEntry, Event, EventKind, MotionEntry, Report, Warning};
 use std::io;
 
@@ -149,9 +150,125 @@ enum Body {
     Cart(CartBody),
 }
 
+/// The geometry of a Cartesian motion: a programmed LIN/CIRC or a SPLINE block.
+// One pending motion at a time: the size difference costs nothing worth a Box.
+#[allow(clippy::large_enum_variant)]
+#[derive(Debug, Clone)]
+enum CartPath {
+    Prog(CartesianPath),
+    Spline(SplinePath),
+}
+
+/// Samples of a SPLINE block searched for its largest orientation rate.
+const SPLINE_ORI_PROBES: usize = 256;
+
+/// Corners of a SPLINE block closer than this to a part's ends are its ends [m].
+const SPLINE_STOP_GAP: f64 = 1e-9;
+
+/// A turn of a SPLINE block's tangent above this is a corner the path stops at [rad].
+const SPLINE_CORNER: f64 = 1e-6;
+
+impl CartPath {
+    fn geom(&self) -> &dyn Geometry {
+        match self {
+            CartPath::Prog(p) => p,
+            CartPath::Spline(p) => p,
+        }
+    }
+
+    fn length(&self) -> f64 {
+        self.geom().length()
+    }
+
+    /// The part [from, to], re-parameterised from 0.
+    fn window(&self, from: f64, to: f64) -> Box<dyn Geometry> {
+        match self {
+            CartPath::Prog(p) => Box::new(Window::new(p.clone(), from, to)),
+            CartPath::Spline(p) => Box::new(SplineWindow::new(p.clone(), from, to)),
+        }
+    }
+
+    /// The orientation change from start to end [rad].
+    fn ori_angle(&self) -> f64 {
+        match self {
+            CartPath::Prog(p) => p.orientation().angle(),
+            CartPath::Spline(p) => {
+                let g: &dyn Geometry = p;
+                g.pose_at(0.0).rotation.angle_to(&p.end_pose().rotation)
+            }
+        }
+    }
+
+    /// Where the path must come to rest inside (corners between SLIN/SCIRC segments of a
+    /// SPLINE block) [m], ascending.
+    fn stops(&self) -> Vec<f64> {
+        match self {
+            CartPath::Prog(_) => Vec::new(),
+            CartPath::Spline(p) => p
+                .tangent_turns()
+                .iter()
+                .enumerate()
+                .filter(|(_, t)| **t > SPLINE_CORNER)
+                .map(|(i, _)| p.point_params()[i + 1])
+                .collect(),
+        }
+    }
+
+    /// How far a blend may reach into the path from its start / end [m].
+    fn reach(&self, at_end: bool) -> f64 {
+        match self {
+            CartPath::Prog(p) => p.length(),
+            CartPath::Spline(p) if at_end => p.last_segment_length(),
+            CartPath::Spline(p) => p.first_segment_length(),
+        }
+    }
+}
+
+/// A Cartesian part of a motion, as one segment or several (a SPLINE block stops at its
+/// corners).
+#[derive(Debug)]
+struct Pieces<'r> {
+    segs: Vec<CartSegment<'r>>,
+}
+
+impl Pieces<'_> {
+    fn duration(&self) -> f64 {
+        self.segs
+            .iter()
+            .map(crate::exec::timeline::Segment::duration)
+            .sum()
+    }
+
+    fn end_joints(&self) -> &[f64] {
+        self.segs.last().expect("a piece").end_joints()
+    }
+
+    fn end_state(&mut self) -> crate::exec::setpoint::Setpoint {
+        self.segs.last_mut().expect("a piece").end_state()
+    }
+
+    fn start_state(&mut self) -> crate::exec::setpoint::Setpoint {
+        self.segs.first_mut().expect("a piece").start_state()
+    }
+
+    /// Places every piece on the timeline; returns the start of the first and end of the last.
+    fn push(
+        &mut self,
+        timeline: &mut Timeline,
+        sink: &mut dyn SetpointSink,
+    ) -> io::Result<(f64, f64)> {
+        let start = timeline.now();
+        let mut end = start;
+        for seg in &mut self.segs {
+            end = timeline.push(seg, sink)?.1;
+        }
+        Ok((start, end))
+    }
+}
+
 #[derive(Debug)]
 struct CartBody {
-    path: CartesianPath,
+    path: CartPath,
     speeds: CartSpeeds,
     mode: OriMode,
     /// Joint-limit speed caps along the whole path.
@@ -250,14 +367,7 @@ impl<'r> Runner<'r> {
     fn command(&mut self, cmd: Command, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
         match cmd {
             Command::Motion(m) => self.motion(m, sink)?,
-            Command::Spline(s) => {
-                return Err(reject(
-                    s.line,
-                    1,
-                    "E0503",
-                    "SPLINE blocks are not supported by the executor yet; use LIN and CIRC motions",
-                ));
-            }
+            Command::Spline(s) => self.spline(s, sink)?,
             Command::WaitSec { line, seconds } => {
                 self.flush(Some(line), "WAIT SEC stops the advance run", sink)?;
                 self.hold(line, seconds, sink)?;
@@ -473,6 +583,121 @@ impl<'r> Runner<'r> {
         Ok(())
     }
 
+    /// A SPLINE block: one motion of kind SPLINE along the spline through its points.
+    fn spline(&mut self, b: SplineBlock, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
+        let Some(q0) = self.q.clone() else {
+            return Err(reject(
+                b.line,
+                1,
+                "E0509",
+                "the first motion is a SPLINE block: the robot needs a start pose; begin with a PTP (such as PTP HOME) or give --start",
+            ));
+        };
+        let next = self.prepare_spline(b, q0)?;
+        self.q = Some(next.q1.clone());
+        match self.pending.take() {
+            None => self.pending = Some(next),
+            Some(prev) => {
+                let next = self.advance(prev, next, sink)?;
+                self.pending = Some(next);
+            }
+        }
+        Ok(())
+    }
+
+    /// The path, speeds and caps of a SPLINE block from joints `q0`. The block runs at the
+    /// lowest path speed and acceleration of its segments (per-segment speeds are not done).
+    fn prepare_spline(&mut self, b: SplineBlock, q0: Vec<f64>) -> Result<Pending, RunError> {
+        let Some(last) = b.segments.last() else {
+            return Err(reject(
+                b.line,
+                1,
+                "E0516",
+                "the SPLINE block has no points: it needs at least one SPL, SLIN or SCIRC after the start",
+            ));
+        };
+        let mut m = last.clone();
+        m.line = b.line;
+        m.col = 1;
+        m.approx = b.approx;
+        let tool = m.tool;
+        let start = self.robot.fk_tcp(&q0, &tool);
+        let pose = |t: &Target| match t {
+            Target::Cartesian { tcp_world, .. } => *tcp_world,
+            Target::Axes(q) => self.robot.fk_tcp(q, &tool),
+        };
+        let points: Vec<SplinePoint> = b
+            .segments
+            .iter()
+            .map(|c| SplinePoint {
+                kind: match c.kind {
+                    MoveKind::Slin => SplineKind::Slin,
+                    MoveKind::Scirc => SplineKind::Scirc {
+                        aux: c
+                            .aux
+                            .as_ref()
+                            .map_or(start.translation.vector, |a| pose(a).translation.vector),
+                        ca: c.ca,
+                    },
+                    _ => SplineKind::Spl,
+                },
+                target: pose(&c.target),
+                line: c.line,
+            })
+            .collect();
+        let path = SplinePath::new(&start, &points)
+            .map_err(|e| reject(b.line, 1, "E0516", format!("SPLINE block: {e}")))?;
+        let cart = self.robot.cartesian;
+        let min_of =
+            |f: &dyn Fn(&MotionCmd) -> f64| b.segments.iter().map(f).fold(f64::INFINITY, f64::min);
+        let mut v = min_of(&|c| c.vel.cp).min(cart.max_tcp_velocity);
+        let a = min_of(&|c| c.acc.cp).min(cart.max_tcp_acceleration);
+        let ori = min_of(&|c| c.vel.ori1).min(cart.max_ori_velocity);
+        // Orientation speed: the largest turn rate per metre along the block.
+        let g: &dyn Geometry = &path;
+        let w_max = (0..=SPLINE_ORI_PROBES)
+            .map(|i| {
+                g.angular_rate_at(g.length() * i as f64 / SPLINE_ORI_PROBES as f64)
+                    .norm()
+            })
+            .fold(0.0, f64::max);
+        if w_max > 0.0 {
+            v = v.min(ori / w_max);
+        }
+        let caps = speed_caps(
+            self.robot,
+            tool,
+            Box::new(path.clone()),
+            &q0,
+            OriMode::Cartesian,
+        )
+        .map_err(|e| reject(b.line, 1, "E0515", e.to_string()))?;
+        let body = CartBody {
+            path: CartPath::Spline(path),
+            speeds: CartSpeeds {
+                v,
+                a,
+                j: cart.max_tcp_jerk,
+            },
+            mode: OriMode::Cartesian,
+            caps,
+            from_s: 0.0,
+            v_in: 0.0,
+            q_from: q0.clone(),
+        };
+        Ok(Pending {
+            m,
+            kind: MotionKind::Spline,
+            start_t: self.timeline.now(),
+            q0,
+            q1: body.caps.end_joints.clone(),
+            body: Body::Cart(body),
+            notes: Vec::new(),
+            slowed: false,
+            events: Vec::new(),
+        })
+    }
+
     /// Plans a motion from the programmed joints `q0` as if it ran on its own.
     fn prepare(&mut self, m: MotionCmd, q0: Vec<f64>) -> Result<Pending, RunError> {
         let kind = match m.kind {
@@ -604,7 +829,7 @@ impl<'r> Runner<'r> {
         let caps = speed_caps(self.robot, m.tool, Box::new(path.clone()), q0, mode)
             .map_err(|e| reject(m.line, m.col, "E0515", e.to_string()))?;
         Ok(CartBody {
-            path,
+            path: CartPath::Prog(path),
             speeds: CartSpeeds { v, a, j },
             mode,
             caps,
@@ -614,7 +839,8 @@ impl<'r> Runner<'r> {
         })
     }
 
-    /// Plans the part [from_s, to_s] of a Cartesian motion from its entry speed to `v_out`.
+    /// Plans the part [from_s, to_s] of a Cartesian motion from its entry speed to `v_out`
+    /// (stopping at every corner of a SPLINE block on the way).
     fn plan_cart_piece(
         &self,
         p: &Pending,
@@ -622,25 +848,46 @@ impl<'r> Runner<'r> {
         to_s: f64,
         v_out: f64,
         strict: bool,
-    ) -> Result<(CartSegment<'r>, Option<Slowdown>), CartError> {
-        CartSegment::plan(
-            self.robot,
-            CartRequest {
-                tool: p.m.tool,
-                line: p.m.line,
-                kind: p.kind,
-                path: Box::new(Window::new(c.path.clone(), c.from_s, to_s)),
-                q_start: &c.q_from,
-                speeds: c.speeds,
-                profile: self.opts.profile,
-                t0: self.timeline.now(),
-                cycle: self.opts.cycle,
-                mode: c.mode,
-                v_in: c.v_in,
-                v_out,
-                strict,
-            },
-        )
+    ) -> Result<(Pieces<'r>, Option<Slowdown>), CartError> {
+        let mut marks = vec![(c.from_s, c.v_in)];
+        for st in c.path.stops() {
+            if st > c.from_s + SPLINE_STOP_GAP && st < to_s - SPLINE_STOP_GAP {
+                marks.push((st, 0.0));
+            }
+        }
+        marks.push((to_s, v_out));
+        let mut segs: Vec<CartSegment<'r>> = Vec::new();
+        let mut slowdown = None;
+        let mut t0 = self.timeline.now();
+        for w in marks.windows(2) {
+            let ((s0, v0), (s1, v1)) = (w[0], w[1]);
+            let q_start = segs
+                .last()
+                .map_or(&c.q_from[..], |x| x.end_joints())
+                .to_vec();
+            let (seg, slow) = CartSegment::plan(
+                self.robot,
+                CartRequest {
+                    tool: p.m.tool,
+                    line: p.m.line,
+                    kind: p.kind,
+                    path: c.path.window(s0, s1),
+                    q_start: &q_start,
+                    speeds: c.speeds,
+                    profile: self.opts.profile,
+                    t0,
+                    cycle: self.opts.cycle,
+                    mode: c.mode,
+                    v_in: v0,
+                    v_out: v1,
+                    strict,
+                },
+            )?;
+            t0 += crate::exec::timeline::Segment::duration(&seg);
+            slowdown = slowdown.or(slow);
+            segs.push(seg);
+        }
+        Ok((Pieces { segs }, slowdown))
     }
 
     /// Runs the pending motion (if any) to an exact stop at its end. When it was approximated,
@@ -687,7 +934,7 @@ impl<'r> Runner<'r> {
                     .plan_cart_piece(&p, c, len, 0.0, false)
                     .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))?;
                 self.slowdown(&mut p, slow);
-                self.timeline.push(&mut seg, sink)?
+                seg.push(&mut self.timeline, sink)?
             }
         };
         let _ = start;

@@ -7,7 +7,7 @@
 //!
 //! When a blend cannot happen the motion ends in an exact stop and the caller says why.
 
-use super::{Body, CartBody, Pending, RunError, Runner, reject};
+use super::{Body, CartBody, CartPath, Pending, Pieces, RunError, Runner, reject};
 use crate::exec::cart::{
     CartError, CartRequest, CartSegment, CartSpeeds, OriMode, can_stop, speed_caps,
 };
@@ -16,9 +16,9 @@ use crate::exec::segments::PtpSegment;
 use crate::exec::setpoint::{MotionKind, Setpoint};
 use crate::exec::timeline::SetpointSink;
 use crate::lang::command::ApproxKind;
-use crate::motion::blend::{BlendOutcome, CornerBlend, blend_corner};
+use crate::motion::blend::{BlendOutcome, CornerBlend, blend_corner, blend_paths_within};
 use crate::motion::otg::{self, DofInput, Limits1, Sync};
-use crate::motion::path::{Geometry, Window};
+use crate::motion::path::Geometry;
 use crate::motion::state::State1;
 use crate::sink::report::MotionEntry;
 use nalgebra::Vector3;
@@ -119,7 +119,7 @@ impl<'r> Runner<'r> {
             ApproxKind::Cdis | ApproxKind::Zone => a.value,
             ApproxKind::Cptp => a.value.min(1.0) * len / 2.0,
             ApproxKind::Cori => {
-                let angle = c.path.orientation().angle();
+                let angle = c.path.ori_angle();
                 if angle > 0.0 {
                     len * (a.value / angle).min(1.0)
                 } else {
@@ -141,7 +141,11 @@ impl<'r> Runner<'r> {
             unreachable!("cart_blend takes two Cartesian motions")
         };
         let r = Self::zone_radius(&prev, pc);
-        let b: CornerBlend = match blend_corner(&pc.path, &nc.path, r) {
+        let outcome = match (&pc.path, &nc.path) {
+            (CartPath::Prog(a), CartPath::Prog(b)) => blend_corner(a, b, r),
+            (a, b) => blend_paths_within(a.geom(), a.reach(true), b.geom(), b.reach(false), r),
+        };
+        let b: CornerBlend = match outcome {
             Ok(BlendOutcome::Blended(b)) => *b,
             Ok(BlendOutcome::Exact(why)) => return Ok(not(prev, next, why.to_string())),
             Err(e) => return Ok(not(prev, next, e.to_string())),
@@ -156,8 +160,8 @@ impl<'r> Runner<'r> {
         let robot = self.robot;
         let tool = prev.m.tool;
         // The joints where the blend starts: the continuing solution along the incoming part.
-        let window = Window::new(pc.path.clone(), pc.from_s, b.entry().s);
-        let window_caps = speed_caps(robot, tool, Box::new(window), &pc.q_from, pc.mode)
+        let window = pc.path.window(pc.from_s, b.entry().s);
+        let window_caps = speed_caps(robot, tool, window, &pc.q_from, pc.mode)
             .map_err(|e| reject(prev.m.line, prev.m.col, "E0515", e.to_string()))?;
         let q_entry = window_caps.end_joints.clone();
         let blend_caps = match speed_caps(
@@ -215,7 +219,7 @@ impl<'r> Runner<'r> {
                 Err(CartError::Boundary { .. }) => continue,
                 Err(e) => return Err(reject(prev.m.line, prev.m.col, "E0515", e.to_string())),
             };
-            let t_blend = self.timeline.now() + crate::exec::timeline::Segment::duration(&seg);
+            let t_blend = self.timeline.now() + seg.duration();
             let planned = CartSegment::plan(
                 robot,
                 CartRequest {
@@ -272,7 +276,7 @@ impl<'r> Runner<'r> {
                 reduced_because(zone)
             ));
         }
-        let (_, e0) = self.timeline.push(&mut seg, sink)?;
+        let (_, e0) = seg.push(&mut self.timeline, sink)?;
         let zone_mm = Some(mm(zone.effective));
         self.end_into_blend(prev, e0, zone_mm, None);
         let (s1, e1) = self.timeline.push(&mut bseg, sink)?;
@@ -321,7 +325,7 @@ impl<'r> Runner<'r> {
         let mut a = Setpoint::new(n);
         let mut b = Setpoint::new(n);
         // The incoming side: the state where the blend begins.
-        let mut piece: Option<CartSegment<'r>> = None;
+        let mut piece: Option<Pieces<'r>> = None;
         let mut ptp_until = 0.0;
         // Durations of both motions around the corner: with exact stops, and when blended
         // (less the blend itself).
@@ -380,7 +384,7 @@ impl<'r> Runner<'r> {
                 exact += self.exact_duration(&prev, c)?;
                 self.slowdown(&mut prev, slow);
                 a = seg.end_state();
-                blended += crate::exec::timeline::Segment::duration(&seg);
+                blended += seg.duration();
                 piece = Some(seg);
             }
         }
@@ -407,11 +411,11 @@ impl<'r> Runner<'r> {
                 let len = c.path.length();
                 let s_b = match (share, radius) {
                     (Some(s), _) => s * len / 2.0,
-                    (_, Some(r)) => exit_param(&c.path, &corner, r.min(len / 2.0), len / 2.0),
+                    (_, Some(r)) => exit_param(c.path.geom(), &corner, r.min(len / 2.0), len / 2.0),
                     _ => unreachable!("a share or a radius"),
                 };
-                let head = Window::new(c.path.clone(), 0.0, s_b);
-                let head_caps = speed_caps(robot, tool, Box::new(head), &c.q_from, c.mode)
+                let head = c.path.window(0.0, s_b);
+                let head_caps = speed_caps(robot, tool, head, &c.q_from, c.mode)
                     .map_err(|e| reject(next.m.line, next.m.col, "E0515", e.to_string()))?;
                 let q_b = head_caps.end_joints.clone();
                 let v_cap = c
@@ -432,7 +436,7 @@ impl<'r> Runner<'r> {
                     };
                     match self.plan_cart_piece(&next, &tail, len, 0.0, true) {
                         Ok((mut seg, _)) => {
-                            blended += crate::exec::timeline::Segment::duration(&seg);
+                            blended += seg.duration();
                             found = Some((v, seg.start_state()));
                             break;
                         }
@@ -514,7 +518,7 @@ impl<'r> Runner<'r> {
         }
         // Run: the incoming part, then the blend.
         let (_, e0) = match piece {
-            Some(mut seg) => self.timeline.push(&mut seg, sink)?,
+            Some(mut seg) => seg.push(&mut self.timeline, sink)?,
             None => {
                 let Body::Ptp { plan, from, .. } = &prev.body else {
                     unreachable!("no piece means a PTP")
@@ -562,7 +566,7 @@ impl<'r> Runner<'r> {
     /// How long a LIN/CIRC takes from where it resumes to an exact stop at its end.
     fn exact_duration(&self, p: &Pending, c: &CartBody) -> Result<f64, RunError> {
         self.plan_cart_piece(p, c, c.path.length(), 0.0, false)
-            .map(|(seg, _)| crate::exec::timeline::Segment::duration(&seg))
+            .map(|(seg, _)| seg.duration())
             .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))
     }
 
