@@ -118,7 +118,7 @@ impl std::fmt::Display for NoBlend {
             Self::Reversal { angle } => write!(
                 f,
                 "the path turns back on itself at the corner ({}° turn)",
-                fmt_f64(angle.to_degrees())
+                fmt_f64((angle.to_degrees() * 1e6).round() / 1e6)
             ),
             Self::NoFit { side } => {
                 write!(f, "no smooth curve joins the {side} inside the zone sphere")
