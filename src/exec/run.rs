@@ -572,15 +572,7 @@ impl<'r> Runner<'r> {
             return Ok(());
         };
         let next = self.prepare(m, q0)?;
-        self.q = Some(next.q1.clone());
-        match self.pending.take() {
-            None => self.pending = Some(next),
-            Some(prev) => {
-                let next = self.advance(prev, next, sink)?;
-                self.pending = Some(next);
-            }
-        }
-        Ok(())
+        self.enqueue(next, sink)
     }
 
     /// A SPLINE block: one motion of kind SPLINE along the spline through its points.
@@ -594,14 +586,18 @@ impl<'r> Runner<'r> {
             ));
         };
         let next = self.prepare_spline(b, q0)?;
+        self.enqueue(next, sink)
+    }
+
+    /// Makes `next` the pending motion, after the one before it has been ended (blended into
+    /// `next` when it can be).
+    fn enqueue(&mut self, next: Pending, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
         self.q = Some(next.q1.clone());
-        match self.pending.take() {
-            None => self.pending = Some(next),
-            Some(prev) => {
-                let next = self.advance(prev, next, sink)?;
-                self.pending = Some(next);
-            }
-        }
+        let next = match self.pending.take() {
+            None => next,
+            Some(prev) => self.advance(prev, next, sink)?,
+        };
+        self.pending = Some(next);
         Ok(())
     }
 

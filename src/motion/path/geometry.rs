@@ -65,32 +65,40 @@ impl Geometry for CartesianPath {
     }
 }
 
-/// The part s ∈ [from, to] of a programmed path, re-parameterised from 0: what is left of a
-/// LIN or CIRC between the blends at its ends.
+/// The part s ∈ [from, to] of a path, re-parameterised from 0: what is left of a LIN, CIRC or
+/// SPLINE block between the blends at its ends.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Window {
-    path: CartesianPath,
+pub struct Window<G = CartesianPath> {
+    path: G,
     from: f64,
     to: f64,
 }
 
-impl Window {
-    /// The part [from, to] of `path` (clamped to the path, `to` ≥ `from`).
-    pub fn new(path: CartesianPath, from: f64, to: f64) -> Window {
+impl<G: Geometry> Window<G> {
+    /// The part [from, to] of `path` (clamped to the path, `to` ≥ `from`; NaN means the end).
+    pub fn new(path: G, from: f64, to: f64) -> Window<G> {
         let len = path.length();
-        let from = from.clamp(0.0, len);
-        let to = to.clamp(from, len);
+        let from = if from.is_nan() {
+            0.0
+        } else {
+            from.clamp(0.0, len)
+        };
+        let to = if to.is_nan() {
+            len
+        } else {
+            to.clamp(from, len)
+        };
         Window { path, from, to }
     }
 
     /// The whole path.
-    pub fn whole(path: CartesianPath) -> Window {
+    pub fn whole(path: G) -> Window<G> {
         let len = path.length();
         Window::new(path, 0.0, len)
     }
 
     /// The programmed path.
-    pub fn path(&self) -> &CartesianPath {
+    pub fn path(&self) -> &G {
         &self.path
     }
 
@@ -104,7 +112,7 @@ impl Window {
     }
 }
 
-impl Geometry for Window {
+impl<G: Geometry> Geometry for Window<G> {
     fn length(&self) -> f64 {
         self.to - self.from
     }
@@ -135,6 +143,9 @@ impl Geometry for Window {
     }
     fn u_at(&self, s: f64) -> f64 {
         self.path.u_at(self.on(s))
+    }
+    fn line_at(&self, s: f64) -> Option<u32> {
+        self.path.line_at(self.on(s))
     }
 }
 
