@@ -2,7 +2,9 @@
 //! by a FOR loop for 1 minute and for 1 hour of robot time, run with CSV output to a file (the
 //! path `pendant run -o` takes: atomic file, buffered writer). Prints setpoints per second of
 //! wall time (planning, IK every cycle and formatting included) and the peak resident set
-//! (VmHWM from /proc/self/status) after each run: equal peaks mean constant memory.
+//! (VmHWM from /proc/self/status) after each run: equal peaks mean constant memory. On a shared
+//! machine wall time counts the time other processes hold the core, so the CPU time of this
+//! thread (from /proc/thread-self/schedstat) is printed beside it, with the rate it gives.
 //!
 //! `cargo run --release --example run_bench [-- ROBOT]` (default kr6_r900).
 
@@ -16,6 +18,9 @@ use pendant::sink::atomic::AtomicFile;
 use pendant::sink::setpoints::{Format, SetpointWriter};
 use std::io;
 use std::time::Instant;
+
+/// Distinct rows the writer-only run cycles through (more than any cache holds of digits).
+const ROW_KINDS: u64 = 4096;
 
 /// Robot-time targets [s]: one minute, one hour.
 const TARGETS: [f64; 2] = [60.0, 3600.0];
@@ -60,8 +65,21 @@ fn vm_hwm_kb() -> u64 {
         .unwrap_or(0)
 }
 
-/// Runs `rounds` rounds into a CSV file; returns (robot time [s], setpoints, wall [s], bytes).
-fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, u64) {
+/// CPU time of this thread so far [s] (0 where the kernel does not say).
+fn cpu_s() -> f64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| {
+            s.split_whitespace()
+                .next()
+                .and_then(|x| x.parse::<u64>().ok())
+        })
+        .map_or(0.0, |ns| ns as f64 * 1e-9)
+}
+
+/// Runs `rounds` rounds into a CSV file; returns (robot time [s], setpoints, wall [s], CPU [s],
+/// bytes).
+fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64, u64) {
     let text = program(rounds);
     let loaded = pendant::lang::load(text.as_bytes());
     assert!(!loaded.has_errors(), "{:?}", loaded.diags);
@@ -74,44 +92,57 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, u64
     };
     let path = std::env::temp_dir().join(format!("pendant_run_bench_{}.csv", std::process::id()));
     let prismatic: Vec<bool> = (0..robot.dof()).map(|i| !robot.is_revolute(i)).collect();
-    let t0 = Instant::now();
+    let (t0, c0) = (Instant::now(), cpu_s());
     let file = AtomicFile::create(&path).expect("temp file");
     let mut sink = Sink(SetpointWriter::new(file, Format::Csv, cycle, &prismatic).unwrap());
     let (report, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut sink);
     res.expect("the benchmark program runs");
     sink.0.finish().and_then(AtomicFile::commit).unwrap();
-    let wall = t0.elapsed().as_secs_f64();
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
     let bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
     let _ = std::fs::remove_file(&path);
-    (report.duration, report.setpoints, wall, bytes)
+    (report.duration, report.setpoints, wall, cpu, bytes)
 }
 
 /// The ceiling set by the output alone: `n` setpoints of a moving 6-axis arm through the CSV
-/// writer into a file, no planning or IK. Returns setpoints per second.
-fn writer_only(n: u64) -> f64 {
+/// writer into a file, no planning or IK. Returns setpoints per second of wall and of CPU time.
+fn writer_only(n: u64) -> (f64, f64) {
     let cycle = Cycle::parse("0.004").unwrap();
     let path = std::env::temp_dir().join(format!("pendant_run_bench_w_{}.csv", std::process::id()));
-    let t0 = Instant::now();
     let file = AtomicFile::create(&path).expect("temp file");
     let mut w = SetpointWriter::new(file, Format::Csv, cycle, &[false; 6]).unwrap();
     let mut sp = Setpoint::new(6);
+    // The rows are made before the clock starts, so that only the writer is timed.
+    let rows: Vec<Setpoint> = (0..ROW_KINDS)
+        .map(|k| {
+            // Values that change every row, as real setpoints do (full-length numbers).
+            let x = k as f64 * 1.234_567_891e-3;
+            sp.k = k;
+            for j in 0..6 {
+                sp.q[j] = (x + j as f64).sin();
+                sp.qd[j] = (x * 0.7 + j as f64).cos();
+                sp.qdd[j] = (x * 1.3 - j as f64).sin() * 10.0;
+            }
+            sp.tcp.translation.vector.x = 0.4 + 0.1 * x.sin();
+            sp.v = 0.25 * x.cos().abs();
+            sp.clone()
+        })
+        .collect();
+    let (t0, c0) = (Instant::now(), cpu_s());
     for k in 0..n {
-        // Values that change every row, as real setpoints do (full-length numbers).
-        let x = k as f64 * 1.234_567_891e-3;
+        let row = &rows[(k % ROW_KINDS) as usize];
         sp.k = k;
-        for j in 0..6 {
-            sp.q[j] = (x + j as f64).sin();
-            sp.qd[j] = (x * 0.7 + j as f64).cos();
-            sp.qdd[j] = (x * 1.3 - j as f64).sin() * 10.0;
-        }
-        sp.tcp.translation.vector.x = 0.4 + 0.1 * x.sin();
-        sp.v = 0.25 * x.cos().abs();
+        sp.q.copy_from_slice(&row.q);
+        sp.qd.copy_from_slice(&row.qd);
+        sp.qdd.copy_from_slice(&row.qdd);
+        sp.tcp = row.tcp;
+        sp.v = row.v;
         w.write(&sp).unwrap();
     }
     w.finish().and_then(AtomicFile::commit).unwrap();
-    let wall = t0.elapsed().as_secs_f64();
+    let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
     let _ = std::fs::remove_file(&path);
-    n as f64 / wall
+    (n as f64 / wall, n as f64 / cpu)
 }
 
 fn main() {
@@ -120,17 +151,18 @@ fn main() {
     // One round's robot time, to size the loop.
     let (one, ..) = bench(&robot, 1);
     println!("robot {name}, cycle 0.004 s, one round {one:.3} s of robot time");
+    let (w_wall, w_cpu) = writer_only(1_000_000);
     println!(
-        "CSV writer alone (no planning, no IK): {:.0} setpoints/s",
-        writer_only(1_000_000)
+        "CSV writer alone (no planning, no IK): {w_wall:.0} setpoints/s wall, {w_cpu:.0} setpoints/s CPU"
     );
     for target in TARGETS {
         let rounds = (target / one).ceil() as u64;
-        let (dur, n, wall, bytes) = bench(&robot, rounds);
+        let (dur, n, wall, cpu, bytes) = bench(&robot, rounds);
         println!(
-            "{:>6.0} s robot time ({rounds} rounds): {n} setpoints in {wall:.3} s = {:.0} setpoints/s, {:.1} MB CSV, peak RSS {} kB",
+            "{:>6.0} s robot time ({rounds} rounds): {n} setpoints in {wall:.3} s wall ({cpu:.3} s CPU) = {:.0} setpoints/s wall, {:.0} CPU, {:.1} MB CSV, peak RSS {} kB",
             dur,
             n as f64 / wall,
+            n as f64 / cpu,
             bytes as f64 / 1e6,
             vm_hwm_kb()
         );
