@@ -103,15 +103,50 @@ impl Cycle {
 #[derive(Debug, Clone, Copy)]
 pub struct TimeText(u128);
 
+impl TimeText {
+    /// Appends the text (as [`fmt::Display`] writes it) to a byte buffer.
+    pub fn push_to(self, out: &mut Vec<u8>) {
+        // k·Δt / 1 s fits in u64 (k is a u64 and Δt ≤ 1 s); the split is done in u64 whenever
+        // the product itself fits, which avoids the slower u128 division.
+        let (s, frac) = match u64::try_from(self.0) {
+            Ok(t) => (t / NS_PER_S, t % NS_PER_S),
+            Err(_) => {
+                let ns = u128::from(NS_PER_S);
+                ((self.0 / ns) as u64, (self.0 % ns) as u64)
+            }
+        };
+        crate::num::push_u64_bytes(out, s);
+        if frac == 0 {
+            return;
+        }
+        let mut digits = [b'0'; 10];
+        digits[0] = b'.';
+        let mut rest = frac;
+        for d in digits[1..].iter_mut().rev() {
+            *d = b'0' + (rest % 10) as u8;
+            rest /= 10;
+        }
+        let zeros = decimal_trailing_zeros(frac);
+        out.extend_from_slice(&digits[..10 - zeros]);
+    }
+}
+
+/// Trailing decimal zeros of a non-zero number below 10⁹ (at most 8).
+fn decimal_trailing_zeros(mut n: u64) -> usize {
+    let mut z = 0;
+    while n % 10 == 0 && z < 9 {
+        n /= 10;
+        z += 1;
+    }
+    z
+}
+
 impl fmt::Display for TimeText {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let ns = u128::from(NS_PER_S);
-        let (s, frac) = (self.0 / ns, self.0 % ns);
-        if frac == 0 {
-            return write!(f, "{s}");
-        }
-        let digits = format!("{frac:09}");
-        write!(f, "{s}.{}", digits.trim_end_matches('0'))
+        let mut out = Vec::with_capacity(32);
+        self.push_to(&mut out);
+        // Only ASCII digits and a point were written.
+        f.write_str(std::str::from_utf8(&out).map_err(|_| fmt::Error)?)
     }
 }
 
@@ -148,6 +183,23 @@ mod tests {
         assert_eq!(c.time_text(3).to_string(), "0.012");
         assert_eq!(c.time_text(250).to_string(), "1");
         assert_eq!(c.time_text(1_000_001).to_string(), "4000.004");
+        let fine = Cycle::parse("0.000123457").unwrap();
+        assert_eq!(fine.time_text(1).to_string(), "0.000123457");
+        assert_eq!(fine.time_text(10).to_string(), "0.00123457");
+        // Past u64 nanoseconds: the u128 path.
+        let slow = Cycle::parse("1").unwrap();
+        assert_eq!(
+            slow.time_text(u64::MAX).to_string(),
+            u64::MAX.to_string()
+        );
+        let odd = Cycle::parse("0.999999999").unwrap();
+        let want = u128::from(u64::MAX) * 999_999_999;
+        let (s, f) = (want / 1_000_000_000, want % 1_000_000_000);
+        let frac = format!("{f:09}");
+        assert_eq!(
+            odd.time_text(u64::MAX).to_string(),
+            format!("{s}.{}", frac.trim_end_matches('0'))
+        );
     }
 
     #[test]

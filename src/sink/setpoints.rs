@@ -4,8 +4,7 @@
 use crate::exec::cycle::Cycle;
 use crate::exec::setpoint::Setpoint;
 use crate::geom::{M_PER_MM, frame_to_xyzabc};
-use crate::num::push_f64;
-use std::fmt::Write as _;
+use crate::num::{push_f64_bytes, push_u64_bytes};
 use std::io::{self, Write};
 
 /// Output format of the setpoint stream.
@@ -25,9 +24,15 @@ pub struct SetpointWriter<W: Write> {
     cycle: Cycle,
     /// Per joint: the factor from SI to user units (degrees per radian, or mm per metre).
     scale: Vec<f64>,
-    names: Vec<String>,
-    line: String,
+    /// Per column, what goes before its value: `,` in CSV (nothing before the first), `,"name":`
+    /// in JSON lines (`{"t":` for the first).
+    prefix: Vec<Vec<u8>>,
+    /// The row being assembled, reused from row to row.
+    line: Vec<u8>,
 }
+
+/// Bytes reserved for a row up front [B]: a 6-axis CSV row is about 450.
+const LINE_CAPACITY: usize = 1024;
 
 impl<W: Write> SetpointWriter<W> {
     /// A writer for an arm whose joints are prismatic where `prismatic[i]` is true.
@@ -52,13 +57,23 @@ impl<W: Write> SetpointWriter<W> {
         if format == Format::Csv {
             writeln!(out, "{}", names.join(","))?;
         }
+        let prefix = names
+            .iter()
+            .enumerate()
+            .map(|(col, name)| match (format, col) {
+                (Format::Csv, 0) => Vec::new(),
+                (Format::Csv, _) => b",".to_vec(),
+                (Format::Jsonl, 0) => format!("{{\"{name}\":").into_bytes(),
+                (Format::Jsonl, _) => format!(",\"{name}\":").into_bytes(),
+            })
+            .collect();
         Ok(SetpointWriter {
             out,
             format,
             cycle,
             scale,
-            names,
-            line: String::with_capacity(512),
+            prefix,
+            line: Vec::with_capacity(LINE_CAPACITY),
         })
     }
 
@@ -66,48 +81,48 @@ impl<W: Write> SetpointWriter<W> {
     pub fn write(&mut self, sp: &Setpoint) -> io::Result<()> {
         let n = self.scale.len();
         let pose = frame_to_xyzabc(&sp.tcp);
+        let csv = self.format == Format::Csv;
         let line = &mut self.line;
         line.clear();
-        let csv = self.format == Format::Csv;
+        let prefix = &self.prefix;
         let mut col = 0usize;
-        let sep = |line: &mut String, col: &mut usize, names: &[String]| {
+        // In CSV every prefix but the first is one comma: pushed as a byte, not copied.
+        let mut sep = |line: &mut Vec<u8>| {
             if csv {
-                if *col > 0 {
-                    line.push(',');
+                if col > 0 {
+                    line.push(b',');
                 }
             } else {
-                line.push_str(if *col == 0 { "{\"" } else { ",\"" });
-                line.push_str(&names[*col]);
-                line.push_str("\":");
+                line.extend_from_slice(&prefix[col]);
             }
-            *col += 1;
+            col += 1;
         };
-        sep(line, &mut col, &self.names);
-        let _ = write!(line, "{}", self.cycle.time_text(sp.k));
-        sep(line, &mut col, &self.names);
-        let _ = write!(line, "{}", sp.line);
-        sep(line, &mut col, &self.names);
+        sep(line);
+        self.cycle.time_text(sp.k).push_to(line);
+        sep(line);
+        push_u64_bytes(line, u64::from(sp.line));
+        sep(line);
         if !csv {
-            line.push('"');
+            line.push(b'"');
         }
-        line.push_str(sp.motion.as_str());
+        line.extend_from_slice(sp.motion.as_str().as_bytes());
         if !csv {
-            line.push('"');
+            line.push(b'"');
         }
         for values in [&sp.q, &sp.qd, &sp.qdd] {
-            for i in 0..n {
-                sep(line, &mut col, &self.names);
-                push_f64(line, values[i] * self.scale[i]);
+            for (x, f) in values[..n].iter().zip(&self.scale) {
+                sep(line);
+                push_f64_bytes(line, x * f);
             }
         }
         for x in pose {
-            sep(line, &mut col, &self.names);
-            push_f64(line, x);
+            sep(line);
+            push_f64_bytes(line, x);
         }
-        sep(line, &mut col, &self.names);
-        push_f64(line, sp.v / M_PER_MM);
-        line.push_str(if csv { "\n" } else { "}\n" });
-        self.out.write_all(line.as_bytes())
+        sep(line);
+        push_f64_bytes(line, sp.v / M_PER_MM);
+        line.extend_from_slice(if csv { b"\n" } else { b"}\n" });
+        self.out.write_all(line)
     }
 
     /// Flushes and returns the underlying writer.
