@@ -78,8 +78,8 @@ fn cpu_s() -> f64 {
 }
 
 /// Runs `rounds` rounds into a CSV file; returns (robot time [s], setpoints, wall [s], CPU [s],
-/// bytes).
-fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64, u64) {
+/// wall time of the final commit (flush, fsync, rename) [s], bytes).
+fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64, f64, u64) {
     let text = program(rounds);
     let loaded = pendant::lang::load(text.as_bytes());
     assert!(!loaded.has_errors(), "{:?}", loaded.diags);
@@ -97,11 +97,13 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64
     let mut sink = Sink(SetpointWriter::new(file, Format::Csv, cycle, &prismatic).unwrap());
     let (report, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut sink);
     res.expect("the benchmark program runs");
+    let t_commit = Instant::now();
     sink.0.finish().and_then(AtomicFile::commit).unwrap();
+    let commit = t_commit.elapsed().as_secs_f64();
     let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
     let bytes = std::fs::metadata(&path).map_or(0, |m| m.len());
     let _ = std::fs::remove_file(&path);
-    (report.duration, report.setpoints, wall, cpu, bytes)
+    (report.duration, report.setpoints, wall, cpu, commit, bytes)
 }
 
 /// The ceiling set by the output alone: `n` setpoints of a moving 6-axis arm through the CSV
@@ -157,9 +159,9 @@ fn main() {
     );
     for target in TARGETS {
         let rounds = (target / one).ceil() as u64;
-        let (dur, n, wall, cpu, bytes) = bench(&robot, rounds);
+        let (dur, n, wall, cpu, commit, bytes) = bench(&robot, rounds);
         println!(
-            "{:>6.0} s robot time ({rounds} rounds): {n} setpoints in {wall:.3} s wall ({cpu:.3} s CPU) = {:.0} setpoints/s wall, {:.0} CPU, {:.1} MB CSV, peak RSS {} kB",
+            "{:>6.0} s robot time ({rounds} rounds): {n} setpoints in {wall:.3} s wall (of which {commit:.3} s fsync and rename; {cpu:.3} s CPU) = {:.0} setpoints/s wall, {:.0} CPU, {:.1} MB CSV, peak RSS {} kB",
             dur,
             n as f64 / wall,
             n as f64 / cpu,

@@ -1,5 +1,6 @@
 //! Setpoint streams as CSV (with a header) or JSON lines, in user units, numbers in their
-//! shortest round-trip form. One reusable line buffer: no allocation per row.
+//! shortest round-trip form. Rows are assembled straight into one reusable chunk buffer that is
+//! handed to the output when full: no allocation and no extra copy per row.
 
 use crate::exec::cycle::Cycle;
 use crate::exec::setpoint::Setpoint;
@@ -19,7 +20,8 @@ pub enum Format {
 /// Writes setpoints to `out` in the chosen format.
 #[derive(Debug)]
 pub struct SetpointWriter<W: Write> {
-    out: W,
+    /// The output; None only once [`SetpointWriter::finish`] has taken it.
+    out: Option<W>,
     format: Format,
     cycle: Cycle,
     /// Per joint: the factor from SI to user units (degrees per radian, or mm per metre).
@@ -27,12 +29,15 @@ pub struct SetpointWriter<W: Write> {
     /// Per column, what goes before its value: `,` in CSV (nothing before the first), `,"name":`
     /// in JSON lines (`{"t":` for the first).
     prefix: Vec<Vec<u8>>,
-    /// The row being assembled, reused from row to row.
-    line: Vec<u8>,
+    /// Rows not yet handed to `out`, the one being assembled last.
+    chunk: Vec<u8>,
 }
 
-/// Bytes reserved for a row up front [B]: a 6-axis CSV row is about 450.
-const LINE_CAPACITY: usize = 1024;
+/// Rows are handed to the output once this many bytes are pending [B] (a 6-axis CSV row is
+/// about 450 B).
+const CHUNK: usize = 1 << 16;
+/// Room kept for the row being assembled past a full chunk [B].
+const ROW_ROOM: usize = 4096;
 
 impl<W: Write> SetpointWriter<W> {
     /// A writer for an arm whose joints are prismatic where `prismatic[i]` is true.
@@ -68,12 +73,12 @@ impl<W: Write> SetpointWriter<W> {
             })
             .collect();
         Ok(SetpointWriter {
-            out,
+            out: Some(out),
             format,
             cycle,
             scale,
             prefix,
-            line: Vec::with_capacity(LINE_CAPACITY),
+            chunk: Vec::with_capacity(CHUNK + ROW_ROOM),
         })
     }
 
@@ -82,8 +87,7 @@ impl<W: Write> SetpointWriter<W> {
         let n = self.scale.len();
         let pose = frame_to_xyzabc(&sp.tcp);
         let csv = self.format == Format::Csv;
-        let line = &mut self.line;
-        line.clear();
+        let line = &mut self.chunk;
         let prefix = &self.prefix;
         let mut col = 0usize;
         // In CSV every prefix but the first is one comma: pushed as a byte, not copied.
@@ -122,13 +126,35 @@ impl<W: Write> SetpointWriter<W> {
         sep(line);
         push_f64_bytes(line, sp.v / M_PER_MM);
         line.extend_from_slice(if csv { b"\n" } else { b"}\n" });
-        self.out.write_all(line)
+        if self.chunk.len() >= CHUNK {
+            self.hand_over()?;
+        }
+        Ok(())
     }
 
-    /// Flushes and returns the underlying writer.
+    /// Hands the pending rows to the output.
+    fn hand_over(&mut self) -> io::Result<()> {
+        if let Some(out) = self.out.as_mut() {
+            out.write_all(&self.chunk)?;
+        }
+        self.chunk.clear();
+        Ok(())
+    }
+
+    /// Hands over the pending rows, flushes and returns the underlying writer.
     pub fn finish(mut self) -> io::Result<W> {
-        self.out.flush()?;
-        Ok(self.out)
+        self.hand_over()?;
+        let mut out = self.out.take().expect("the output is present until finish");
+        out.flush()?;
+        Ok(out)
+    }
+}
+
+impl<W: Write> Drop for SetpointWriter<W> {
+    /// A writer dropped without [`SetpointWriter::finish`] (a run that failed) still hands over
+    /// the rows it holds, so that a stream shows every setpoint emitted before the failure.
+    fn drop(&mut self) {
+        let _ = self.hand_over();
     }
 }
 
@@ -180,5 +206,47 @@ mod tests {
         assert_eq!(v["qd2"], 500.0);
         assert_eq!(v["v"], 250.0);
         assert_eq!(v.as_object().unwrap().len(), 3 + 6 + 7);
+    }
+
+    /// Rows across many chunks come out whole and in order, and a writer dropped without
+    /// `finish` (a failed run) still hands over every row it was given.
+    #[test]
+    fn chunks_keep_every_row_in_order() {
+        let cycle = Cycle::parse("0.004").unwrap();
+        let rows = 3 * CHUNK / 40;
+        let mut finished = Vec::new();
+        let mut dropped = Vec::new();
+        {
+            let mut a =
+                SetpointWriter::new(&mut finished, Format::Csv, cycle, &[false, true]).unwrap();
+            let mut b =
+                SetpointWriter::new(&mut dropped, Format::Csv, cycle, &[false, true]).unwrap();
+            let mut sp = sample();
+            for k in 0..rows {
+                sp.k = k as u64;
+                sp.q[1] = k as f64 * 1e-3;
+                a.write(&sp).unwrap();
+                b.write(&sp).unwrap();
+            }
+            a.finish().unwrap();
+        }
+        assert_eq!(finished, dropped);
+        let text = String::from_utf8(finished).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), rows + 1);
+        for (k, l) in lines[1..].iter().enumerate() {
+            let mut cols = l.split(',');
+            assert_eq!(
+                cols.next().unwrap(),
+                Cycle::parse("0.004")
+                    .unwrap()
+                    .time_text(k as u64)
+                    .to_string()
+            );
+            assert_eq!(
+                cols.nth(3).unwrap(),
+                crate::num::fmt_f64(k as f64 * 1e-3 * 1e3)
+            );
+        }
     }
 }
