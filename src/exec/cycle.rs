@@ -188,10 +188,7 @@ mod tests {
         assert_eq!(fine.time_text(10).to_string(), "0.00123457");
         // Past u64 nanoseconds: the u128 path.
         let slow = Cycle::parse("1").unwrap();
-        assert_eq!(
-            slow.time_text(u64::MAX).to_string(),
-            u64::MAX.to_string()
-        );
+        assert_eq!(slow.time_text(u64::MAX).to_string(), u64::MAX.to_string());
         let odd = Cycle::parse("0.999999999").unwrap();
         let want = u128::from(u64::MAX) * 999_999_999;
         let (s, f) = (want / 1_000_000_000, want % 1_000_000_000);
