@@ -47,6 +47,16 @@ END
 
 struct Sink(SetpointWriter<AtomicFile>);
 
+/// A sink that only counts: the executor's own cost, without formatting or I/O.
+struct Discard(u64);
+
+impl SetpointSink for Discard {
+    fn put(&mut self, sp: &Setpoint) -> io::Result<()> {
+        self.0 += sp.k;
+        Ok(())
+    }
+}
+
 impl SetpointSink for Sink {
     fn put(&mut self, sp: &Setpoint) -> io::Result<()> {
         self.0.write(sp)
@@ -106,6 +116,24 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64
     (report.duration, report.setpoints, wall, cpu, commit, bytes)
 }
 
+/// Runs `rounds` rounds with every setpoint discarded; returns (setpoints, wall [s], CPU [s]).
+fn executor_only(robot: &pendant::kinematics::Robot, rounds: u64) -> (u64, f64, f64) {
+    let text = program(rounds);
+    let loaded = pendant::lang::load(text.as_bytes());
+    let opts = RunOptions {
+        cycle: Cycle::parse("0.004").unwrap(),
+        profile: ProfileKind::Scurve,
+        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
+        start: None,
+    };
+    let (t0, c0) = (Instant::now(), cpu_s());
+    let mut sink = Discard(0);
+    let (report, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut sink);
+    res.expect("the benchmark program runs");
+    std::hint::black_box(sink.0);
+    (report.setpoints, t0.elapsed().as_secs_f64(), cpu_s() - c0)
+}
+
 /// The ceiling set by the output alone: `n` setpoints of a moving 6-axis arm through the CSV
 /// writer into a file, no planning or IK. Returns setpoints per second of wall and of CPU time.
 fn writer_only(n: u64) -> (f64, f64) {
@@ -156,6 +184,13 @@ fn main() {
     let (w_wall, w_cpu) = writer_only(1_000_000);
     println!(
         "CSV writer alone (no planning, no IK): {w_wall:.0} setpoints/s wall, {w_cpu:.0} setpoints/s CPU"
+    );
+    let hour = (TARGETS[1] / one).ceil() as u64;
+    let (n, wall, cpu) = executor_only(&robot, hour);
+    println!(
+        "executor alone, 1 h (setpoints discarded, no formatting or I/O): {n} setpoints, {:.0} setpoints/s wall, {:.0} CPU",
+        n as f64 / wall,
+        n as f64 / cpu
     );
     for target in TARGETS {
         let rounds = (target / one).ceil() as u64;

@@ -189,7 +189,7 @@ mod tests {
     /// scales setpoints have (degrees, mm, tiny round-off residues).
     #[test]
     fn random_values_round_trip_and_match_ryu() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x5eed_f64);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(0x05ee_df64);
         let (mut b, mut t) = (Vec::new(), String::new());
         for _ in 0..1_000_000 {
             check(f64::from_bits(rng.random::<u64>()), &mut b, &mut t);
