@@ -153,7 +153,15 @@ fn writer_only(n: u64) -> (f64, f64) {
                 sp.qd[j] = (x * 0.7 + j as f64).cos();
                 sp.qdd[j] = (x * 1.3 - j as f64).sin() * 10.0;
             }
-            sp.tcp.translation.vector.x = 0.4 + 0.1 * x.sin();
+            // A full pose (every column a full-length number, as on a path).
+            sp.tcp = pendant::geom::frame_from_xyzabc([
+                400.0 + 100.0 * x.sin(),
+                80.0 * x.cos(),
+                330.0 + 20.0 * (2.0 * x).sin(),
+                30.0 * x.sin(),
+                100.0 + 5.0 * x.cos(),
+                10.0 * (3.0 * x).cos(),
+            ]);
             sp.v = 0.25 * x.cos().abs();
             sp.clone()
         })
