@@ -964,7 +964,9 @@ impl<'r> CartSegment<'r> {
         let twist = Vector6::new(t1.x, t1.y, t1.z, w1.x, w1.y, w1.z) * sd;
         let lin_a = t2 * sd * sd + t1 * sdd;
         let ang_a = w2 * sd * sd + w1 * sdd;
-        let jm6: Matrix6<f64> = jb.j.fixed_view::<6, 6>(0, 0).into_owned();
+        // J is 6×6 here, stored by columns: one slice copy (a view's into_owned copies entry
+        // by entry through an iterator).
+        let jm6 = Matrix6::from_column_slice(&jb.j.as_slice()[..36]);
         let lu = jm6.lu();
         if !lu.is_invertible() {
             let (mut d1, mut d2) = (vec![0.0; sp.q.len()], vec![0.0; sp.q.len()]);
