@@ -126,6 +126,7 @@ fn executor_only(robot: &pendant::kinematics::Robot, rounds: u64) -> (u64, f64, 
         profile: ProfileKind::Scurve,
         max_time: pendant::exec::run::DEFAULT_MAX_TIME,
         start: None,
+        exact_stops: false,
     };
     let (t0, c0) = (Instant::now(), cpu_s());
     let mut sink = Discard(0);

@@ -415,6 +415,33 @@ pub struct SpeedCaps {
     pub end_joints: Vec<f64>,
 }
 
+/// The joints at the end of `path` from `q_start`: IK continued through the same samples the
+/// scan of [`CartSegment::plan`] visits, so the result is the joints that plan ends on (the
+/// continuity checks are the plan's).
+pub fn end_joints(
+    robot: &Robot,
+    tool: Frame,
+    path: Box<dyn Geometry>,
+    q_start: &[f64],
+    mode: OriMode,
+) -> Result<Vec<f64>, CartError> {
+    let len = path.length();
+    let seg = CartSegment::new(robot, tool, 0, MotionKind::Lin, path, q_start, mode);
+    let mut q = q_start.to_vec();
+    if len <= 0.0 {
+        return Ok(q);
+    }
+    let samples = ((len * SCAN_PER_UNIT) as usize).clamp(SCAN_MIN, SCAN_MAX);
+    let ds = len / samples as f64;
+    let mut near = q.clone();
+    for i in 0..=samples {
+        let s = if i == samples { len } else { ds * i as f64 };
+        seg.solve_at(s, &near, &mut q)?;
+        near.copy_from_slice(&q);
+    }
+    Ok(q)
+}
+
 /// Whether a path profile of `kind` can go from speed `v_in` [m/s or rad/s] to rest within
 /// `length` without running backwards, under `speeds`.
 pub fn can_stop(kind: ProfileKind, length: f64, v_in: f64, speeds: CartSpeeds) -> bool {
@@ -530,6 +557,8 @@ pub struct CartSegment<'r> {
     d2: Vec<f64>,
     jac: Jacobians,
     mode: OriMode,
+    /// The path names its programmed segments' lines (a SPLINE block).
+    has_lines: bool,
 }
 
 /// How the orientation is produced along the path.
@@ -743,6 +772,7 @@ impl<'r> CartSegment<'r> {
     ) -> Self {
         let n = robot.dof();
         let h = STENCIL_STEP.min(path.length() * STENCIL_MAX_SHARE);
+        let has_lines = path.line_at(0.0).is_some();
         CartSegment {
             robot,
             tool,
@@ -761,6 +791,7 @@ impl<'r> CartSegment<'r> {
                 j: Matrix6xX::zeros(n),
             },
             mode,
+            has_lines,
         }
     }
 
@@ -1106,8 +1137,10 @@ impl Segment for CartSegment<'_> {
         // Planning solved IK at these very cycle times, so this cannot fail; should it anyway,
         // the setpoint keeps the previous cycle's joints rather than inventing new ones.
         let _ = self.sample_joints(t, sp);
-        if let Some(line) = self.path.line_at(self.profile.state_at(t).p) {
-            sp.line = line;
+        if self.has_lines {
+            if let Some(line) = self.path.line_at(self.profile.state_at(t).p) {
+                sp.line = line;
+            }
         }
     }
 }

@@ -7,7 +7,8 @@
 //! exact stop first, as on a KUKA controller.
 
 use crate::exec::cart::{
-    CartError, CartRequest, CartSegment, CartSpeeds, OriMode, Slowdown, SpeedCaps, speed_caps,
+    CartError, CartRequest, CartSegment, CartSpeeds, OriMode, Slowdown, SpeedCaps, end_joints,
+    speed_caps,
 };
 use crate::exec::cycle::Cycle;
 use crate::exec::joint::{AxisLimits, JointPlan, ProfileKind};
@@ -271,8 +272,6 @@ struct CartBody {
     path: CartPath,
     speeds: CartSpeeds,
     mode: OriMode,
-    /// Joint-limit speed caps along the whole path.
-    caps: SpeedCaps,
     from_s: f64,
     v_in: f64,
     q_from: Vec<f64>,
@@ -660,7 +659,7 @@ impl<'r> Runner<'r> {
         if w_max > 0.0 {
             v = v.min(ori / w_max);
         }
-        let caps = speed_caps(
+        let q1 = end_joints(
             self.robot,
             tool,
             Box::new(path.clone()),
@@ -676,7 +675,6 @@ impl<'r> Runner<'r> {
                 j: cart.max_tcp_jerk,
             },
             mode: OriMode::Cartesian,
-            caps,
             from_s: 0.0,
             v_in: 0.0,
             q_from: q0.clone(),
@@ -686,7 +684,7 @@ impl<'r> Runner<'r> {
             kind: MotionKind::Spline,
             start_t: self.timeline.now(),
             q0,
-            q1: body.caps.end_joints.clone(),
+            q1,
             body: Body::Cart(body),
             notes: Vec::new(),
             slowed: false,
@@ -731,7 +729,15 @@ impl<'r> Runner<'r> {
             )
         } else {
             let body = self.cart_body(&m, &q0)?;
-            (body.caps.end_joints.clone(), Body::Cart(body))
+            let q1 = end_joints(
+                self.robot,
+                m.tool,
+                body.path.window(0.0, body.path.length()),
+                &q0,
+                body.mode,
+            )
+            .map_err(|e| reject(m.line, m.col, "E0515", e.to_string()))?;
+            (q1, Body::Cart(body))
         };
         Ok(Pending {
             m,
@@ -822,17 +828,26 @@ impl<'r> Runner<'r> {
         } else {
             OriMode::Cartesian
         };
-        let caps = speed_caps(self.robot, m.tool, Box::new(path.clone()), q0, mode)
-            .map_err(|e| reject(m.line, m.col, "E0515", e.to_string()))?;
         Ok(CartBody {
             path: CartPath::Prog(path),
             speeds: CartSpeeds { v, a, j },
             mode,
-            caps,
             from_s: 0.0,
             v_in: 0.0,
             q_from: q0.to_vec(),
         })
+    }
+
+    /// The joint-limit speed caps of a Cartesian motion from where it resumes to its end.
+    fn caps_of(&self, p: &Pending, c: &CartBody) -> Result<SpeedCaps, RunError> {
+        speed_caps(
+            self.robot,
+            p.m.tool,
+            c.path.window(c.from_s, c.path.length()),
+            &c.q_from,
+            c.mode,
+        )
+        .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))
     }
 
     /// Plans the part [from_s, to_s] of a Cartesian motion from its entry speed to `v_out`

@@ -205,7 +205,7 @@ impl<'r> Runner<'r> {
             curve_cap = curve_cap.min(ori / w_max);
         }
         let cap_in = pc.speeds.v.min(window_caps.cruise).min(curve_cap) * JUNCTION_MARGIN;
-        let cap_out = nc.speeds.v.min(nc.caps.cruise).min(curve_cap) * JUNCTION_MARGIN;
+        let cap_out = nc.speeds.v.min(self.caps_of(&next, nc)?.cruise).min(curve_cap) * JUNCTION_MARGIN;
         let rest_after = nc.path.length() - b.exit().s;
         let mut found = None;
         for (vi, vo) in speed_pairs(cap_in, cap_out, pc.v_in) {
@@ -359,7 +359,7 @@ impl<'r> Runner<'r> {
                 let v_cap = c
                     .speeds
                     .v
-                    .min(c.caps.cruise)
+                    .min(self.caps_of(&prev, c)?.cruise)
                     .min(reach_speed(len - s_a, c.speeds));
                 let mut found = None;
                 for v in speed_candidates(v_cap, c.v_in) {
@@ -421,7 +421,7 @@ impl<'r> Runner<'r> {
                 let v_cap = c
                     .speeds
                     .v
-                    .min(c.caps.cruise)
+                    .min(self.caps_of(&next, c)?.cruise)
                     .min(reach_speed(s_b, c.speeds));
                 let mut found = None;
                 for v in speed_candidates(v_cap, 0.0) {
@@ -429,7 +429,6 @@ impl<'r> Runner<'r> {
                         path: c.path.clone(),
                         speeds: c.speeds,
                         mode: c.mode,
-                        caps: c.caps.clone(),
                         from_s: s_b,
                         v_in: v,
                         q_from: q_b.clone(),
@@ -577,7 +576,6 @@ impl<'r> Runner<'r> {
             path: c.path.clone(),
             speeds: c.speeds,
             mode: c.mode,
-            caps: c.caps.clone(),
             from_s: s,
             v_in: v,
             q_from: q.to_vec(),
