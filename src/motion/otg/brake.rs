@@ -7,6 +7,13 @@
 
 use super::problem::Limits1;
 use super::profile::{Phases, integrate};
+
+/// Most phases of a brake: an acceleration ramp back to its limit, a ramp to the braking
+/// acceleration and a hold at it (one spare).
+pub(crate) const BRAKE_PHASES: usize = 4;
+
+/// The phases of a brake.
+pub(crate) type Brake = Phases<BRAKE_PHASES>;
 use crate::motion::state::State1;
 
 /// Relative slack (of the limit band) within which a state counts as inside [1]: round-off on
@@ -28,7 +35,7 @@ enum End {
 
 /// With a natural end, the brake stops once the natural velocity is at the chosen limit
 /// rather than the velocity itself.
-fn brake_up(s: State1, l: &Limits1, sign: f64, ph: &mut Phases, end: End) -> State1 {
+fn brake_up(s: State1, l: &Limits1, sign: f64, ph: &mut Brake, end: End) -> State1 {
     let natural = end != End::Velocity;
     let level = if end == End::NaturalFar {
         l.v_min
@@ -83,7 +90,7 @@ fn settles_inside(s: State1, l: &Limits1) -> bool {
 }
 
 /// The velocity part of the brake on whichever side is violated, with either end criterion.
-fn brake_velocity(s: State1, l: &Limits1, ph: &mut Phases, end: End) -> State1 {
+fn brake_velocity(s: State1, l: &Limits1, ph: &mut Brake, end: End) -> State1 {
     let j = l.j_max;
     let tol = BRAKE_REL_TOL * (l.v_max - l.v_min);
     let over = s.v + s.a.max(0.0) * s.a.max(0.0) / (2.0 * j) > l.v_max + tol;
@@ -119,8 +126,8 @@ fn brake_velocity(s: State1, l: &Limits1, ph: &mut Phases, end: End) -> State1 {
 /// option normally, two when the velocity band is too narrow (see below) and the main profile
 /// may settle at either limit. Empty phases when `s` is already inside the limits.
 #[allow(clippy::missing_panics_doc)]
-pub(crate) fn brake(s: State1, l: &Limits1) -> ([(Phases, State1); 2], usize) {
-    let mut ph = Phases::new();
+pub(crate) fn brake(s: State1, l: &Limits1) -> ([(Brake, State1); 2], usize) {
+    let mut ph = Brake::new();
     let j = l.j_max;
     let mut s = State1 { j: 0.0, ..s };
     // Acceleration beyond a limit: full jerk back to it.

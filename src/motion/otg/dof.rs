@@ -1,11 +1,11 @@
 //! One DoF end to end: brake if needed, the minimum duration, the blocked durations, and the
 //! profile for any duration it can meet. This is all the many-DoF layer sees.
 
-use super::brake::brake;
+use super::brake::{Brake, brake};
 use super::fixed::fit;
 use super::min_time::{Candidates, candidates, candidates_dense};
 use super::problem::{Limits1, Problem};
-use super::profile::{Direction, Phases, Profile, Reached, Shape};
+use super::profile::{Direction, Main, Phases, Profile, Reached, Shape};
 
 use crate::motion::state::State1;
 
@@ -29,23 +29,57 @@ pub struct Blocked {
 pub struct DofPlan {
     start: State1,
     target: State1,
-    brake: Phases,
-    brake_t: f64,
-    q: Problem,
-    cands: Candidates,
+    /// The brake (possibly empty) and the extremal profiles after it.
+    way: Way,
     t_min: f64,
     /// The other brake end (narrow velocity bands only), used when the first cannot meet a
     /// duration.
-    alt: Option<Alt>,
+    alt: Option<Way>,
 }
 
-/// A second way in: its brake, the problem after it, and its extremal profiles.
+/// One way in: its brake, the problem after it, and its extremal profiles.
 #[derive(Debug, Clone, Copy)]
-struct Alt {
-    brake: Phases,
+struct Way {
+    brake: Brake,
     brake_t: f64,
     q: Problem,
     cands: Candidates,
+}
+
+impl Way {
+    /// The extremal profiles after brake `ph` ending in `from`; `None` when there are none.
+    fn new(ph: Brake, from: State1, target: State1, lim: Limits1) -> Option<Way> {
+        let q = Problem {
+            start: from,
+            target,
+            lim,
+        };
+        let mut way = Way {
+            brake: ph,
+            brake_t: ph.duration(),
+            q,
+            cands: candidates(&q),
+        };
+        let cands = &mut way.cands;
+        let at_target = from.p == target.p && from.v == target.v && from.a == target.a;
+        if at_target && (cands.n == 0 || cands.items[0].duration > 0.0) {
+            let cap = cands.items.len();
+            cands.items.copy_within(0..cands.n.min(cap - 1), 1);
+            cands.items[0].phases = Main::new();
+            cands.items[0].duration = 0.0;
+            cands.items[0].shape = Shape {
+                direction: Direction::Up,
+                reached: Reached::Rest,
+            };
+            cands.n = (cands.n + 1).min(cap);
+        }
+        (way.cands.n > 0).then_some(way)
+    }
+
+    /// The minimum duration, brake included [s].
+    fn total(&self) -> f64 {
+        self.brake_t + self.cands.items[0].duration
+    }
 }
 
 impl DofPlan {
@@ -55,64 +89,22 @@ impl DofPlan {
         let start = State1 { j: 0.0, ..start };
         let target = State1 { j: 0.0, ..target };
         let (options, n_options) = brake(start, &lim);
-        let mut found: [Option<(Phases, State1, Candidates)>; 2] = [None, None];
-        for &(ph, from) in &options[..n_options] {
-            let q = Problem {
-                start: from,
-                target,
-                lim,
-            };
-            let mut cands = candidates(&q);
-            let at_target = from.p == target.p && from.v == target.v && from.a == target.a;
-            if at_target && (cands.n == 0 || cands.items[0].duration > 0.0) {
-                let cap = cands.items.len();
-                cands.items.copy_within(0..cands.n.min(cap - 1), 1);
-                cands.items[0].phases = Phases::new();
-                cands.items[0].duration = 0.0;
-                cands.items[0].shape = Shape {
-                    direction: Direction::Up,
-                    reached: Reached::Rest,
-                };
-                cands.n = (cands.n + 1).min(cap);
-            }
-            if cands.n == 0 {
-                continue;
-            }
-            let slot = usize::from(found[0].is_some());
-            found[slot] = Some((ph, from, cands));
-        }
-        let total = |b: &(Phases, State1, Candidates)| b.0.duration() + b.2.items[0].duration;
-        if let [Some(a), Some(b)] = &found
-            && total(b) < total(a)
-        {
-            found.swap(0, 1);
-        }
-        let [first, second] = found;
-        let (brake, from, cands) = first?;
-        let alt = second.map(|(brake, from, cands)| Alt {
-            brake,
-            brake_t: brake.duration(),
-            q: Problem {
-                start: from,
-                target,
-                lim,
-            },
-            cands,
-        });
-        let brake_t = brake.duration();
-        let q = Problem {
-            start: from,
-            target,
-            lim,
+        let first = Way::new(options[0].0, options[0].1, target, lim);
+        let second = if n_options > 1 {
+            Way::new(options[1].0, options[1].1, target, lim)
+        } else {
+            None
+        };
+        let (way, alt) = match (first, second) {
+            (Some(a), Some(b)) if b.total() < a.total() => (b, Some(a)),
+            (Some(a), b) => (a, b),
+            (None, b) => (b?, None),
         };
         Some(DofPlan {
             start,
             target,
-            brake,
-            brake_t,
-            q,
-            cands,
-            t_min: brake_t + cands.items[0].duration,
+            t_min: way.total(),
+            way,
             alt,
         })
     }
@@ -126,10 +118,11 @@ impl DofPlan {
     /// intervals, if any, lie between two of them.
     pub fn extremal_durations(&self) -> Vec<f64> {
         let mut d: Vec<f64> = self
+            .way
             .cands
             .as_slice()
             .iter()
-            .map(|c| self.brake_t + c.duration)
+            .map(|c| self.way.brake_t + c.duration)
             .collect();
         if let Some(alt) = &self.alt {
             d.extend(
@@ -147,14 +140,14 @@ impl DofPlan {
     pub fn next_extremal_after(&self, t: f64) -> Option<f64> {
         let first =
             |c: &Candidates, b: f64| c.as_slice().iter().map(|x| b + x.duration).find(|&d| d > t);
-        let main = first(&self.cands, self.brake_t);
+        let main = first(&self.way.cands, self.way.brake_t);
         let alt = self.alt.as_ref().and_then(|a| first(&a.cands, a.brake_t));
         match (main, alt) {
             (Some(x), Some(y)) => Some(x.min(y)),
             (None, None) => {
                 // Past every extremal duration yet not met: the usual sample grid may have
                 // missed the extremal profile that ends a blocked interval; look again densely.
-                first(&candidates_dense(&self.q), self.brake_t)
+                first(&candidates_dense(&self.way.q), self.way.brake_t)
             }
             (x, y) => x.or(y),
         }
@@ -173,15 +166,15 @@ impl DofPlan {
             .collect()
     }
 
-    fn assemble(&self, main: &Phases, shape: Shape) -> Option<Profile> {
-        let mut ph = self.brake;
-        ph.extend(main)
-            .then(|| Profile::from_phases(self.start, &ph, self.target, self.brake_t, shape))
+    fn assemble<const N: usize>(&self, main: &Phases<N>, shape: Shape) -> Option<Profile> {
+        let mut ph: Phases = Phases::new();
+        (ph.extend(&self.way.brake) && ph.extend(main))
+            .then(|| Profile::from_phases(self.start, &ph, self.target, self.way.brake_t, shape))
     }
 
     /// The time-optimal profile.
     pub fn min_profile(&self) -> Profile {
-        let c = &self.cands.items[0];
+        let c = &self.way.cands.items[0];
         self.assemble(&c.phases, c.shape)
             .expect("brake (≤ 3 phases) and main (≤ 7 phases) fit MAX_PHASES")
     }
@@ -192,21 +185,22 @@ impl DofPlan {
         if !(t >= self.t_min) {
             return None;
         }
-        if let Some((ph, shape)) = fit(&self.q, &self.cands, t - self.brake_t) {
+        if let Some((ph, shape)) = fit(&self.way.q, &self.way.cands, t - self.way.brake_t) {
             return self.assemble(&ph, shape);
         }
         let past_all = self
+            .way
             .cands
             .as_slice()
             .last()
-            .is_none_or(|c| t - self.brake_t > c.duration);
+            .is_none_or(|c| t - self.way.brake_t > c.duration);
         if past_all {
             // See `next_extremal_after`: an extremal profile the usual grid missed.
-            let dense = candidates_dense(&self.q);
+            let dense = candidates_dense(&self.way.q);
             if let Some(c) = dense
                 .as_slice()
                 .iter()
-                .find(|c| (self.brake_t + c.duration - t).abs() <= DENSE_MATCH_REL * t.max(1.0))
+                .find(|c| (self.way.brake_t + c.duration - t).abs() <= DENSE_MATCH_REL * t.max(1.0))
             {
                 return self.assemble(&c.phases, c.shape);
             }
@@ -216,8 +210,8 @@ impl DofPlan {
             return None;
         }
         let (main, shape) = fit(&alt.q, &alt.cands, t - alt.brake_t)?;
-        let mut ph = alt.brake;
-        ph.extend(&main)
+        let mut ph: Phases = Phases::new();
+        (ph.extend(&alt.brake) && ph.extend(&main))
             .then(|| Profile::from_phases(self.start, &ph, self.target, alt.brake_t, shape))
     }
 }

@@ -8,7 +8,7 @@
 
 use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
-use super::profile::{Direction, Phases, Reached, Shape};
+use super::profile::{Direction, Main, Reached, Shape};
 use super::pulse::{Pulse, pulse_shapes};
 use super::roots::{SAMPLES, for_each_root_to_edges, refine};
 use crate::motion::state::State1;
@@ -28,13 +28,13 @@ fn pulses(q: &Problem, vc: f64, combo: Combo) -> Option<(Pulse, Pulse)> {
 }
 
 /// The cruise profile through (vc, 0) of total duration `t`, if its phases are non-negative.
-fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Phases> {
+fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
     let (p1, p2) = pulses(q, vc, combo)?;
     let tc = t - p1.duration() - p2.duration();
     if !(tc >= 0.0) {
         return None;
     }
-    let mut ph = Phases::new();
+    let mut ph = Main::new();
     (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
 }
 
@@ -48,7 +48,7 @@ const JERK_DURATION_REL: f64 = 1e-12;
 /// The fallback for durations the cruise profiles cannot meet: the time-optimal profile under
 /// a reduced jerk limit j′. Its minimum duration grows monotonically as j′ shrinks (fewer
 /// profiles are allowed), so bisection on j′ finds the one that takes `t`.
-fn reduced_jerk(q: &Problem, t: f64) -> Option<(Phases, Shape)> {
+fn reduced_jerk(q: &Problem, t: f64) -> Option<(Main, Shape)> {
     let t_of = |j: f64| {
         let qj = Problem {
             lim: super::problem::Limits1 { j_max: j, ..q.lim },
@@ -187,7 +187,7 @@ fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Optio
 /// duration, where no duration is blocked. Between two extremal durations a failure of the
 /// cruise profiles almost always means a blocked interval, and proving it with the fallbacks
 /// costs far more than moving on to the next extremal duration (which the caller then does).
-pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Phases, Shape)> {
+pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shape)> {
     for c in cands.as_slice() {
         if (c.duration - t).abs() <= SAME_DURATION_REL * t.max(1.0) {
             return Some((c.phases, c.shape));
@@ -200,7 +200,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Phases, Sh
     };
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
-    let mut best: Option<Phases> = None;
+    let mut best: Option<Main> = None;
     // Try first the shapes a cruise at the mean velocity would use: up into it when it lies
     // above where the start acceleration settles, down out of it towards the target.
     let j = q.lim.j_max;

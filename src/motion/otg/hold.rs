@@ -6,7 +6,7 @@
 //! smallest root), and the position equation becomes a residual in A.
 
 use super::problem::Problem;
-use super::profile::Phases;
+use super::profile::Main;
 use super::pulse::pulse_shapes;
 use super::roots::for_each_root_to_edges;
 use crate::motion::state::State1;
@@ -18,7 +18,7 @@ const SHAPES: [usize; 2] = [0, 1];
 const HOLD_ROOTS: usize = 3;
 
 /// The phases for acceleration `a` with pulse shape `k` and the `m`-th hold root, lasting `t`.
-fn build(q: &Problem, a: f64, k: usize, m: usize, t: f64) -> Option<Phases> {
+fn build(q: &Problem, a: f64, k: usize, m: usize, t: f64) -> Option<Main> {
     let l = &q.lim;
     let j = l.j_max;
     let (v0, a0) = (q.start.v, q.start.a);
@@ -42,12 +42,12 @@ fn build(q: &Problem, a: f64, k: usize, m: usize, t: f64) -> Option<Phases> {
     });
     let h = h_found?;
     let p = pulse_at(h)?;
-    let mut ph = Phases::new();
+    let mut ph = Main::new();
     (ph.push(r1, s1) && ph.push(h, 0.0) && p.push_into(&mut ph)).then_some(ph)
 }
 
 /// Forward order only (ramp, hold, pulse), with the `m`-th hold root.
-fn forward(q: &Problem, t: f64, m: usize) -> Option<Phases> {
+fn forward(q: &Problem, t: f64, m: usize) -> Option<Main> {
     let s0 = State1 {
         p: 0.0,
         j: 0.0,
@@ -83,13 +83,13 @@ fn forward(q: &Problem, t: f64, m: usize) -> Option<Phases> {
 }
 
 /// A hold profile of `q` lasting `t` (jerks in the original frame), either order.
-pub(crate) fn fit_hold(q: &Problem, t: f64) -> Option<Phases> {
+pub(crate) fn fit_hold(q: &Problem, t: f64) -> Option<Main> {
     // The first hold root of either order is by far the most common answer: try it first.
     (0..HOLD_ROOTS).find_map(|m| fit_hold_root(q, t, m))
 }
 
 /// [`fit_hold`] with the `m`-th hold root.
-fn fit_hold_root(q: &Problem, t: f64, m: usize) -> Option<Phases> {
+fn fit_hold_root(q: &Problem, t: f64, m: usize) -> Option<Main> {
     if let Some(ph) = forward(q, t, m) {
         return Some(ph);
     }
@@ -114,7 +114,7 @@ fn fit_hold_root(q: &Problem, t: f64, m: usize) -> Option<Phases> {
         },
     };
     let r = forward(&rev, t, m)?;
-    let mut ph = Phases::new();
+    let mut ph = Main::new();
     for i in (0..r.n).rev() {
         ph.push(r.t[i], -r.j[i]);
     }

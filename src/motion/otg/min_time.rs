@@ -14,7 +14,7 @@
 use super::closed;
 use super::poly::{MAX_ROOTS, polish, roots_in};
 use super::problem::Problem;
-use super::profile::{Direction, Phases, Reached, Shape, integrate};
+use super::profile::{Direction, Main, Reached, Shape, integrate};
 use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
 use crate::motion::state::State1;
@@ -37,7 +37,7 @@ const PEAK_REL_TOL: f64 = 1e-12;
 /// One accepted profile of the main part (after any brake), with jerks in the original frame.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Candidate {
-    pub(crate) phases: Phases,
+    pub(crate) phases: Main,
     pub(crate) duration: f64,
     pub(crate) shape: Shape,
 }
@@ -52,7 +52,7 @@ pub(crate) struct Candidates {
 impl Candidates {
     fn new() -> Self {
         let empty = Candidate {
-            phases: Phases::new(),
+            phases: Main::new(),
             duration: 0.0,
             shape: Shape {
                 direction: Direction::Up,
@@ -216,7 +216,7 @@ fn poly_small(c: &[f64], x: f64, bound: f64) -> bool {
 }
 
 /// Offers `ph` (jerks in the frame of `sign`) to `orig`; keeps it when accepted.
-fn offer(out: &mut Candidates, orig: &Problem, ph: &Phases, sign: f64, reached: Reached) {
+fn offer(out: &mut Candidates, orig: &Problem, ph: &Main, sign: f64, reached: Reached) {
     let mut phases = *ph;
     for j in phases.j[..phases.n].iter_mut() {
         *j *= sign;
@@ -264,8 +264,8 @@ impl Five {
         s.p
     }
 
-    fn phases(&self) -> Phases {
-        let mut ph = Phases::new();
+    fn phases(&self) -> Main {
+        let mut ph = Main::new();
         for i in 0..5 {
             ph.push(self.t[i], self.j[i]);
         }
@@ -332,7 +332,7 @@ fn families(
     let dv = q.target.v - q.start.v;
     // A1² − A3² = K for the shapes without plateaus.
     let k = j * dv + (a0 * a0 - af * af) / 2.0;
-    let resid = |ph: &Phases| ph.end_state(s0).p - dp;
+    let resid = |ph: &Main| ph.end_state(s0).p - dp;
     let resid5 = |f5: &Five| f5.end_p(s0) - dp;
     let tiny = ROOT_TINY_REL * dp.abs().max(1.0);
 
@@ -342,8 +342,8 @@ fn families(
     let seconds = pulse_shapes(l.v_max, 0.0, q.target.v, af, a_max, a_min, j);
     for p1 in firsts.iter().flatten() {
         for p2 in seconds.iter().flatten() {
-            let mut ph = Phases::new();
-            let mut tail = Phases::new();
+            let mut ph = Main::new();
+            let mut tail = Main::new();
             if !(p1.push_into(&mut ph) && p2.push_into(&mut tail)) {
                 continue;
             }

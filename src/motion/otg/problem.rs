@@ -83,7 +83,7 @@ impl Problem {
     /// A start whose velocity lies outside its band (only after a brake from a state whose band
     /// is too narrow for its acceleration) may stay outside until the velocity first enters the
     /// band, provided it never moves further out; from then on it must stay inside.
-    pub(crate) fn accepts(&self, phases: &Phases, sign: f64) -> bool {
+    pub(crate) fn accepts<const N: usize>(&self, phases: &Phases<N>, sign: f64) -> bool {
         let l = &self.lim;
         let tol_v = LIMIT_REL_TOL * (l.v_max - l.v_min);
         let tol_a = LIMIT_REL_TOL * (l.a_max - l.a_min);

@@ -83,20 +83,26 @@ pub(crate) fn integrate(s: State1, j: f64, t: f64) -> State1 {
     }
 }
 
-/// A growing list of (duration, jerk) phases, the raw material of a [`Profile`].
+/// Most phases of a main profile (after any brake): two pulses of three phases and a cruise.
+pub(crate) const MAIN_PHASES: usize = 7;
+
+/// A growing list of (duration, jerk) phases, the raw material of a [`Profile`]; at most `N`.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct Phases {
+pub(crate) struct Phases<const N: usize = MAX_PHASES> {
     pub(crate) n: usize,
-    pub(crate) t: [f64; MAX_PHASES],
-    pub(crate) j: [f64; MAX_PHASES],
+    pub(crate) t: [f64; N],
+    pub(crate) j: [f64; N],
 }
 
-impl Phases {
+/// The phases of a main profile: small, so candidate lists stay cheap to copy.
+pub(crate) type Main = Phases<MAIN_PHASES>;
+
+impl<const N: usize> Phases<N> {
     pub(crate) fn new() -> Self {
         Phases {
             n: 0,
-            t: [0.0; MAX_PHASES],
-            j: [0.0; MAX_PHASES],
+            t: [0.0; N],
+            j: [0.0; N],
         }
     }
 
@@ -109,7 +115,7 @@ impl Phases {
         if t == 0.0 {
             return true;
         }
-        if self.n == MAX_PHASES {
+        if self.n == N {
             return false;
         }
         self.t[self.n] = t;
@@ -118,7 +124,7 @@ impl Phases {
         true
     }
 
-    pub(crate) fn extend(&mut self, other: &Phases) -> bool {
+    pub(crate) fn extend<const M: usize>(&mut self, other: &Phases<M>) -> bool {
         (0..other.n).all(|i| self.push(other.t[i], other.j[i]))
     }
 
@@ -137,9 +143,9 @@ impl Phases {
 
 impl Profile {
     /// Builds a profile from `start` through `phases`, recording `target` as the exact end.
-    pub(crate) fn from_phases(
+    pub(crate) fn from_phases<const N: usize>(
         start: State1,
-        phases: &Phases,
+        phases: &Phases<N>,
         target: State1,
         brake: f64,
         shape: Shape,
