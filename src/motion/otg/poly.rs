@@ -25,34 +25,47 @@ const POLISH_GROWTH: f64 = 10.0;
 /// Polishing steps tried on each side (up to POLISH_STEP0_REL·10¹¹ = 1 % of the scale).
 const POLISH_STEPS: usize = 12;
 
-/// p(x) and an error bound of its evaluation (coefficients ascending).
-fn eval(c: &[f64], x: f64) -> (f64, f64) {
-    let (mut p, mut m) = (0.0, 0.0);
+/// Coefficients ascending, padded with zeros above the degree: fixed-size, so evaluation
+/// unrolls.
+type Coeffs = [f64; MAX_DEGREE + 1];
+
+/// p(x) and an error bound of its evaluation; `n` is the number of coefficients. The zero
+/// padding above them leaves p and the bound exactly as a Horner loop over the n would.
+#[inline(always)]
+fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
+    let (mut p, mut m) = (0.0f64, 0.0f64);
     for &ci in c.iter().rev() {
         p = p * x + ci;
         m = m * x.abs() + ci.abs();
     }
-    (p, m * f64::EPSILON * (2 * c.len()) as f64)
+    (p, m * f64::EPSILON * (2 * n) as f64)
 }
 
-fn derivative(c: &[f64]) -> ([f64; MAX_DEGREE], usize) {
-    let mut d = [0.0; MAX_DEGREE];
-    let n = c.len().saturating_sub(1);
-    for i in 0..n {
+fn derivative(c: &Coeffs) -> Coeffs {
+    let mut d = [0.0; MAX_DEGREE + 1];
+    for i in 0..MAX_DEGREE {
         d[i] = c[i + 1] * (i + 1) as f64;
     }
-    (d, n)
+    d
 }
 
 /// The root of p on [a, b] where p(a), p(b) differ in sign and p is monotone.
-fn bracketed(c: &[f64], d: &[f64], mut a: f64, mut pa: f64, mut b: f64, pb: f64) -> f64 {
+fn bracketed(
+    c: &Coeffs,
+    n: usize,
+    d: &Coeffs,
+    mut a: f64,
+    mut pa: f64,
+    mut b: f64,
+    pb: f64,
+) -> f64 {
     // Start from the secant: on a short monotone piece it is close already.
     let mut x = (a * pb - b * pa) / (pb - pa);
     if !(x > a && x < b) {
         x = 0.5 * (a + b);
     }
     for _ in 0..NEWTON_ITER {
-        let (px, err) = eval(c, x);
+        let (px, err) = eval(c, n, x);
         if px.abs() <= err {
             return x;
         }
@@ -61,7 +74,7 @@ fn bracketed(c: &[f64], d: &[f64], mut a: f64, mut pa: f64, mut b: f64, pb: f64)
         } else {
             b = x;
         }
-        let (dx, _) = eval(d, x);
+        let (dx, _) = eval(d, n - 1, x);
         let mut nx = x - px / dx;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
@@ -80,11 +93,16 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) 
     if !(lo <= hi) || c.iter().any(|x| !x.is_finite()) {
         return Some(0);
     }
+    let mut p = [0.0; MAX_DEGREE + 1];
+    p[..c.len()].copy_from_slice(c);
+    roots_fixed(&p, lo, hi, out)
+}
+
+fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
     let mut n = c.len();
     while n > 0 && c[n - 1] == 0.0 {
         n -= 1;
     }
-    let c = &c[..n];
     match n {
         0 => return None,
         1 => return Some(0),
@@ -98,10 +116,9 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) 
         }
         _ => {}
     }
-    let (d, nd) = derivative(c);
-    let d = &d[..nd];
+    let d = derivative(c);
     let mut crit = [0.0; MAX_ROOTS];
-    let nc = roots_in(d, lo, hi, &mut crit).unwrap_or(0);
+    let nc = roots_fixed(&d, lo, hi, &mut crit).unwrap_or(0);
     let mut pts = [0.0; MAX_ROOTS + 2];
     pts[0] = lo;
     pts[1..=nc].copy_from_slice(&crit[..nc]);
@@ -114,19 +131,21 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) 
             k += 1;
         }
     };
-    for (i, w) in pts.windows(2).enumerate() {
-        let (a, b) = (w[0], w[1]);
-        let (pa, ea) = eval(c, a);
-        let (pb, _) = eval(c, b);
+    // Each point's value is needed by both windows beside it: evaluate once.
+    let (mut pa, mut ea) = eval(c, n, pts[0]);
+    for i in 0..pts.len() - 1 {
+        let (a, b) = (pts[i], pts[i + 1]);
+        let (pb, eb) = eval(c, n, b);
         // A critical point (not the interval ends) with |p| within its error: a double root.
         if pa == 0.0 || (i > 0 && pa.abs() <= TOUCH_ERR * ea) {
             push(a, out);
         } else if pb != 0.0 && (pa < 0.0) != (pb < 0.0) {
-            push(bracketed(c, d, a, pa, b, pb), out);
+            push(bracketed(c, n, &d, a, pa, b, pb), out);
         }
+        (pa, ea) = (pb, eb);
     }
-    let (ph, _) = eval(c, hi);
-    if ph == 0.0 {
+    // p(hi), the last value evaluated.
+    if pa == 0.0 {
         push(hi, out);
     }
     Some(k)

@@ -289,7 +289,7 @@ mod tests {
 
     #[test]
     fn samples_boundaries_exactly_and_holds_after_end() {
-        let mut ph = Phases::new();
+        let mut ph: Phases = Phases::new();
         ph.push(1.0, 1.0);
         ph.push(1.0, -1.0);
         let s0 = State1::default();

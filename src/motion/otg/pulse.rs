@@ -121,7 +121,7 @@ mod tests {
 
     fn check(v0: f64, a0: f64, vf: f64, af: f64) -> f64 {
         let p = pulse(v0, a0, vf, af, 1.0, -1.0, 1.0).expect("pulse exists");
-        let mut ph = Phases::new();
+        let mut ph: Phases = Phases::new();
         assert!(p.push_into(&mut ph));
         let e = ph.end_state(State1 {
             p: 0.0,
