@@ -193,6 +193,71 @@ fn prescribed_duration_and_whole_cycles() {
     assert!((e.p - 1.0).abs() < 1e-12 && e.v.abs() < 1e-12);
 }
 
+/// Two DoFs from seeded random comparisons with Ruckig (`compare_ruckig.py --kind brake
+/// --seed 5`, cases 2551 and 1225) that must be stretched from a few seconds to thousands:
+/// Ruckig meets 4923.499… s and 5882.342… s. The first starts beyond its acceleration limit
+/// (a brake first). Over such a cruise, round-off left in the acceleration entering it
+/// (1e-16) would move the end by ½·a·t² ≈ 1e-9, enough to reject every profile.
+#[test]
+fn long_stretches_are_met_exactly() {
+    let cases = [
+        (
+            st(-4.17805944980622, 0.22748644988039063, -4.252309577285056),
+            st(
+                -3.980419238222843,
+                -0.4494187438222131,
+                -0.26836017939450113,
+            ),
+            Limits1::symmetric(3.00982266672198, 3.5098697985464145, 3.5022885605790317),
+            4923.4991948643465,
+        ),
+        (
+            st(1.4860090932889225, 0.04498985603795729, 1.46463633920837),
+            st(1.1478453057770537, 0.40524589903589403, -3.9150125519182364),
+            Limits1::symmetric(2.9161449467869427, 4.5934482926406766, 4.841059743302495),
+            5882.3427205530825,
+        ),
+    ];
+    for (k, &(start, target, limits, t)) in cases.iter().enumerate() {
+        let d = DofInput {
+            start,
+            target,
+            limits,
+        };
+        let tr = plan_with_duration(&[d], t).unwrap_or_else(|e| panic!("case {k}: {e}"));
+        let p = &tr.profiles()[0];
+        assert!((p.duration() - t).abs() <= 1e-12 * t, "case {k}");
+        let e = *p.boundary_states().last().unwrap();
+        let scale = (target.p - start.p).abs().max(1.0);
+        assert!((e.p - target.p).abs() <= 1e-8 * scale, "case {k}: {e:?}");
+        assert!(
+            (e.v - target.v).abs() <= 1e-8 * 2.0 * limits.v_max,
+            "case {k}: {e:?}"
+        );
+        assert!(
+            (e.a - target.a).abs() <= 1e-8 * 2.0 * limits.a_max,
+            "case {k}: {e:?}"
+        );
+        for s in p.boundary_states() {
+            assert!(s.j.abs() <= limits.j_max * (1.0 + 1e-9), "case {k}: {s:?}");
+        }
+        // Inside the limits after any brake (the brake itself starts outside).
+        let b = p.brake_duration();
+        for (s, &end) in p.boundary_states().iter().skip(1).zip(p.phase_ends()) {
+            if end > b {
+                assert!(s.v.abs() <= limits.v_max * (1.0 + 1e-9), "case {k}: {s:?}");
+                assert!(s.a.abs() <= limits.a_max * (1.0 + 1e-9), "case {k}: {s:?}");
+            }
+        }
+        let mut out = [State1::default()];
+        tr.state_at(p.duration(), &mut out);
+        assert_eq!(
+            (out[0].p, out[0].v, out[0].a),
+            (target.p, target.v, target.a)
+        );
+    }
+}
+
 #[test]
 fn samples_are_exact_at_phase_boundaries() {
     let l = Limits1::symmetric(2.0, 1.0, 1.0);

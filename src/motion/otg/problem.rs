@@ -1,7 +1,7 @@
 //! One DoF's planning problem (start, target, limits) and the acceptance test every candidate
 //! profile must pass: limits kept throughout, target reached.
 
-use super::profile::{Phases, integrate};
+use super::profile::{Phases, integrate, settle};
 use crate::motion::state::State1;
 
 /// Relative slack on a limit when accepting a computed profile [1]; covers round-off only.
@@ -91,8 +91,10 @@ impl Problem {
         let (a_hi, a_lo) = (l.a_max + tol_a, l.a_min - tol_a);
         let mut s = self.start;
         let mut v_inside = s.v <= v_hi && s.v >= v_lo;
+        let mut a_ref = s.a.abs();
         for i in 0..phases.n {
             let (t, j) = (phases.t[i], sign * phases.j[i]);
+            s = settle(s, j, a_ref);
             if j != 0.0 {
                 // Velocity extremum inside the phase where the acceleration crosses zero.
                 let tz = -s.a / j;
@@ -104,6 +106,7 @@ impl Problem {
                 }
             }
             s = integrate(s, j, t);
+            a_ref = a_ref.max(s.a.abs());
             let v_ok = s.v <= v_hi && s.v >= v_lo;
             v_inside |= v_ok;
             if (v_inside && !v_ok) || s.a > a_hi || s.a < a_lo || !s.p.is_finite() {

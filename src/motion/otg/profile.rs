@@ -86,6 +86,23 @@ pub(crate) fn integrate(s: State1, j: f64, t: f64) -> State1 {
 /// Most phases of a main profile (after any brake): two pulses of three phases and a cruise.
 pub(crate) const MAIN_PHASES: usize = 7;
 
+/// Multiple of ε·(largest |a| so far) within which the acceleration entering a zero-jerk phase
+/// is the round-off of a ramp meant to end at zero [1].
+const SETTLE_ULPS: f64 = 8.0;
+
+/// The state entering a phase of jerk `j` in a sequence: a zero-jerk phase entered with an
+/// acceleration within round-off of zero (relative to `a_ref`, the largest |a| so far) starts
+/// at exactly zero acceleration. Zero-jerk phases hold a limit (far from zero) or cruise (at
+/// zero), and over a long cruise even 1e-16 of leftover acceleration moves the end by ½·a·t²
+/// (1e-9 after an hour).
+#[inline]
+pub(crate) fn settle(mut s: State1, j: f64, a_ref: f64) -> State1 {
+    if j == 0.0 && s.a.abs() <= SETTLE_ULPS * f64::EPSILON * a_ref {
+        s.a = 0.0;
+    }
+    s
+}
+
 /// A growing list of (duration, jerk) phases, the raw material of a [`Profile`]; at most `N`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Phases<const N: usize = MAX_PHASES> {
@@ -134,8 +151,10 @@ impl<const N: usize> Phases<N> {
 
     /// The end state after all phases from `s`.
     pub(crate) fn end_state(&self, mut s: State1) -> State1 {
+        let mut a_ref = s.a.abs();
         for i in 0..self.n {
-            s = integrate(s, self.j[i], self.t[i]);
+            s = integrate(settle(s, self.j[i], a_ref), self.j[i], self.t[i]);
+            a_ref = a_ref.max(s.a.abs());
         }
         s
     }
@@ -161,13 +180,16 @@ impl Profile {
         };
         let mut s = State1 { j: 0.0, ..start };
         let mut t = 0.0;
+        let mut a_ref = s.a.abs();
         for i in 0..phases.n {
+            s = settle(s, phases.j[i], a_ref);
             s.j = phases.j[i];
             p.start[i] = s;
             p.jerk[i] = phases.j[i];
             t += phases.t[i];
             p.ends[i] = t;
             s = integrate(s, phases.j[i], phases.t[i]);
+            a_ref = a_ref.max(s.a.abs());
         }
         s.j = 0.0;
         p.start[phases.n] = s;
