@@ -101,15 +101,111 @@ fn reduced_jerk(q: &Problem, t: f64) -> Option<(Main, Shape)> {
     done(found?)
 }
 
-/// Bisection steps to locate an end of the cruise domain (to the f64 resolution).
-const DOMAIN_BISECTIONS: usize = 32;
-
 /// Slack of the cruise: t − (pulse durations) [s], or −∞ where a pulse does not exist.
 fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
     match pulses(q, vc, combo) {
         Some((p1, p2)) => t - p1.duration() - p2.duration(),
         None => f64::NEG_INFINITY,
     }
+}
+
+/// Steps of a few f64 each tried when moving a closed-form existence end inward.
+const INWARD_STEPS: usize = 8;
+/// Iterations of the domain-end search (it stops far earlier, at the f64 resolution).
+const DOMAIN_ITER: usize = 100;
+
+/// The velocity change a pulse shape needs at least, in its own frame (up: `s` = 1): its peak
+/// √(j·Δv + (a0² + af²)/2) must reach max(a0, af) [·/s].
+fn min_change(s: f64, a0: f64, af: f64, j: f64) -> f64 {
+    let lo = (s * a0).max(s * af).max(0.0);
+    (lo * lo - (a0 * a0 + af * af) / 2.0) / j
+}
+
+/// The cruise velocities where both pulses of `combo` can exist, from the closed form of each
+/// shape's smallest velocity change (ends only up to round-off; see [`inward`]).
+fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
+    let j = q.lim.j_max;
+    let sign = |k: usize| if k == 0 { 1.0 } else { -1.0 };
+    let (s1, s2) = (sign(combo.0), sign(combo.1));
+    let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
+    // First pulse v0 → vc: s1·(vc − v0) ≥ m1; second vc → vf: s2·(vf − vc) ≥ m2.
+    let e1 = v0 + s1 * min_change(s1, a0, 0.0, j);
+    let e2 = vf - s2 * min_change(s2, 0.0, af, j);
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    if s1 > 0.0 {
+        lo = lo.max(e1);
+    } else {
+        hi = hi.min(e1);
+    }
+    if s2 > 0.0 {
+        hi = hi.min(e2);
+    } else {
+        lo = lo.max(e2);
+    }
+    (lo, hi)
+}
+
+/// The first point from `e` towards `inside` (a few f64 steps at most) where both pulses
+/// exist, with its slack.
+fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
+    let dir = if inside > e { 1.0 } else { -1.0 };
+    let mut step = 4.0 * f64::EPSILON * e.abs().max(f64::MIN_POSITIVE);
+    let mut x = e;
+    for _ in 0..INWARD_STEPS {
+        if (dir > 0.0 && x > inside) || (dir < 0.0 && x < inside) {
+            return None;
+        }
+        let h = slack(q, x, t, combo);
+        if h > f64::NEG_INFINITY {
+            return Some((x, h));
+        }
+        x = e + dir * step;
+        step *= 4.0;
+    }
+    None
+}
+
+/// The last cruise velocity with non-negative slack between `inside` (slack `h_in` ≥ 0) and
+/// `outside` (negative slack, possibly −∞): Illinois where both slacks are finite (the slack
+/// is smooth and monotone there), bisection where a pulse does not exist.
+fn domain_end(q: &Problem, inside: f64, h_in: f64, outside: f64, t: f64, combo: Combo) -> f64 {
+    let (mut a, mut ga) = (inside, h_in);
+    let mut b = outside;
+    let mut gb = slack(q, b, t, combo);
+    let mut side = 0i8;
+    // The velocity band sets the scale where an end lies near zero velocity.
+    let scale = q.lim.v_max - q.lim.v_min;
+    for _ in 0..DOMAIN_ITER {
+        if (b - a).abs() <= 2.0 * f64::EPSILON * a.abs().max(b.abs()).max(scale) {
+            break;
+        }
+        let mut m = if gb.is_finite() {
+            (a * gb - b * ga) / (gb - ga)
+        } else {
+            0.5 * (a + b)
+        };
+        if !(m > a.min(b) && m < a.max(b)) {
+            m = 0.5 * (a + b);
+        }
+        let gm = slack(q, m, t, combo);
+        if gm >= 0.0 {
+            (a, ga) = (m, gm);
+            if side == -1 && gb.is_finite() {
+                gb /= 2.0;
+            }
+            side = -1;
+            if gm == 0.0 {
+                break;
+            }
+        } else {
+            (b, gb) = (m, gm);
+            if side == 1 {
+                ga /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    a
 }
 
 /// The interval of cruise velocities whose pulses fit into `t`. Each pulse's duration grows
@@ -163,20 +259,23 @@ fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Optio
     if !(h >= 0.0) {
         return None;
     }
+    let (e_lo, e_hi) = existence(q, combo);
     let edge = |limit: f64| {
+        // Where the pulses stop existing before the limit, the domain may end there, with
+        // slack to spare: try the last point where both pulses exist first.
+        let mut limit = limit;
+        let e = if limit < v_in { e_lo } else { e_hi };
+        if e.is_finite() && (e - limit) * (e - v_in) <= 0.0 {
+            match inward(q, e, v_in, t, combo) {
+                Some((x, h)) if h >= 0.0 => return x,
+                Some((x, _)) => limit = x,
+                None => {}
+            }
+        }
         if slack(q, limit, t, combo) >= 0.0 {
             return limit;
         }
-        let (mut inside, mut outside) = (v_in, limit);
-        for _ in 0..DOMAIN_BISECTIONS {
-            let m = 0.5 * (inside + outside);
-            if slack(q, m, t, combo) >= 0.0 {
-                inside = m;
-            } else {
-                outside = m;
-            }
-        }
-        inside
+        domain_end(q, v_in, h, limit, t, combo)
     };
     Some((edge(l.v_min), edge(l.v_max)))
 }
