@@ -9,7 +9,7 @@
 use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
 use super::profile::{Direction, Main, Reached, Shape};
-use super::pulse::{Pulse, pulse_shapes};
+use super::pulse::{Pulse, pulse_shape};
 use super::roots::{SAMPLES, for_each_root_to_edges, refine};
 use crate::motion::state::State1;
 
@@ -22,8 +22,12 @@ type Combo = (usize, usize);
 /// The two pulses around a cruise at `vc` with the shapes of `combo`.
 fn pulses(q: &Problem, vc: f64, combo: Combo) -> Option<(Pulse, Pulse)> {
     let l = &q.lim;
-    let p1 = pulse_shapes(q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max)[combo.0]?;
-    let p2 = pulse_shapes(vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max)[combo.1]?;
+    let p1 = pulse_shape(
+        combo.0, q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max,
+    )?;
+    let p2 = pulse_shape(
+        combo.1, vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max,
+    )?;
     Some((p1, p2))
 }
 

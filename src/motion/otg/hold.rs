@@ -7,7 +7,7 @@
 
 use super::problem::Problem;
 use super::profile::Main;
-use super::pulse::pulse_shapes;
+use super::pulse::pulse_shape;
 use super::roots::for_each_root_to_edges;
 use crate::motion::state::State1;
 
@@ -28,8 +28,18 @@ fn build(q: &Problem, a: f64, k: usize, m: usize, t: f64) -> Option<Main> {
     if r1 > t {
         return None;
     }
-    let pulse_at =
-        |h: f64| pulse_shapes(v1 + a * h, a, q.target.v, q.target.a, l.a_max, l.a_min, j)[k];
+    let pulse_at = |h: f64| {
+        pulse_shape(
+            k,
+            v1 + a * h,
+            a,
+            q.target.v,
+            q.target.a,
+            l.a_max,
+            l.a_min,
+            j,
+        )
+    };
     let g = |h: f64| pulse_at(h).map(|p| r1 + h + p.duration() - t);
     let mut h_found = None;
     let mut seen = 0;

@@ -112,12 +112,38 @@ fn closed_roots(
     if !(lo <= hi) {
         return true;
     }
-    let mut r = [0.0; MAX_ROOTS];
-    // Widened by round-off: a root on a domain end may land a hair outside.
-    let w = PEAK_REL_TOL * (1.0 + lo.abs().max(hi.abs()));
-    let Some(n) = roots_in(poly, lo - w, hi + w, &mut r) else {
+    let Some((r, n)) = poly_roots(poly, lo, hi) else {
         return false;
     };
+    closed_roots_of(&r[..n], lo, hi, ends, tiny, f, screen, keep, found)
+}
+
+/// The real roots of `poly` on [lo, hi] widened by round-off (a root on a domain end may land
+/// a hair outside); `None` when it vanishes identically.
+fn poly_roots(poly: &[f64], lo: f64, hi: f64) -> Option<([f64; MAX_ROOTS], usize)> {
+    let mut r = [0.0; MAX_ROOTS];
+    let w = PEAK_REL_TOL * (1.0 + lo.abs().max(hi.abs()));
+    let n = roots_in(poly, lo - w, hi + w, &mut r)?;
+    Some((r, n))
+}
+
+/// [`closed_roots`] with the polynomial's roots `r` already found (shared by the two branches
+/// of `None`, whose squared residual is one quartic).
+#[allow(clippy::too_many_arguments)]
+fn closed_roots_of(
+    r: &[f64],
+    lo: f64,
+    hi: f64,
+    ends: &[f64],
+    tiny: f64,
+    f: &impl Fn(f64) -> Option<f64>,
+    screen: impl Fn(f64) -> bool,
+    keep: impl Fn(f64) -> bool,
+    found: &mut impl FnMut(f64),
+) -> bool {
+    if !(lo <= hi) {
+        return true;
+    }
     // A root on a domain end (a phase of zero length) may only touch zero there, the
     // polynomial's pair of roots beside it lost to rounding: the ends are checked directly, as
     // the sampled search checks every sample.
@@ -131,7 +157,7 @@ fn closed_roots(
             found(e);
         }
     }
-    for &x in r[..n].iter().filter(|&&x| keep(x)) {
+    for &x in r.iter().filter(|&&x| keep(x)) {
         // Refined within the sampled search's own bracket when it has one, so that both
         // searches give the same f64 root (outputs stay byte-identical).
         if let Some((a, b)) = grid_bracket(x, lo, hi, ends)
@@ -371,6 +397,11 @@ fn families(
     let (q0, q1) = closed::none_parts(v0, a0, af, dp, k, j);
     let quartic = closed::none_quartic(&q0, &q1, k);
     let eval = |c: &[f64], x: f64| c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci);
+    let none_roots = if closed_form && a_min <= a3_hi {
+        poly_roots(&quartic, a_min, a3_hi)
+    } else {
+        None
+    };
     for branch in [1.0, -1.0] {
         let a1_of = |a3: f64| -> Option<f64> {
             let rad = k + a3 * a3;
@@ -420,9 +451,14 @@ fn families(
             let y = -eval(&q0, x) / eval(&q1, x);
             !((y - a1).abs() > (y + a1).abs())
         };
-        if !(closed_form
-            && closed_roots(
-                &quartic,
+        let shared = match &none_roots {
+            Some((r, n)) => Some(&r[..*n]),
+            None if closed_form && !(a_min <= a3_hi) => Some(&[][..]),
+            None => None,
+        };
+        if !(shared.is_some()
+            && closed_roots_of(
+                shared.unwrap_or(&[]),
                 a_min,
                 a3_hi,
                 &sp[..ns],

@@ -87,6 +87,21 @@ fn bracketed(
     x
 }
 
+/// For a quadratic, its root strictly inside (a, b) in closed form (the cancellation-free
+/// pair q/c2, c0/q with q = −(c1 + sign(c1)·√disc)/2); `None` for higher degrees or when
+/// round-off puts neither root inside (Newton then decides).
+fn quadratic_root(c: &Coeffs, n: usize, a: f64, b: f64) -> Option<f64> {
+    if n != 3 {
+        return None;
+    }
+    let disc = c[1] * c[1] - 4.0 * c[2] * c[0];
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -0.5 * (c[1] + disc.sqrt().copysign(c[1]));
+    [q / c[2], c[0] / q].into_iter().find(|&x| x > a && x < b)
+}
+
 /// Roots of the polynomial `c` (coefficients ascending, degree ≤ [`MAX_DEGREE`]) on [lo, hi],
 /// ascending, into `out`; returns how many. `None` when the polynomial vanishes identically.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
@@ -140,7 +155,11 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
         if pa == 0.0 || (i > 0 && pa.abs() <= TOUCH_ERR * ea) {
             push(a, out);
         } else if pb != 0.0 && (pa < 0.0) != (pb < 0.0) {
-            push(bracketed(c, n, &d, a, pa, b, pb), out);
+            let x = match quadratic_root(c, n, a, b) {
+                Some(x) => x,
+                None => bracketed(c, n, &d, a, pa, b, pb),
+            };
+            push(x, out);
         }
         (pa, ea) = (pb, eb);
     }

@@ -79,6 +79,26 @@ fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Opt
     })
 }
 
+/// Pulse shape `k` (0 = up, 1 = down) alone: entry `k` of [`pulse_shapes`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn pulse_shape(
+    k: usize,
+    v0: f64,
+    a0: f64,
+    vf: f64,
+    af: f64,
+    a_max: f64,
+    a_min: f64,
+    j: f64,
+) -> Option<Pulse> {
+    if k == 0 {
+        shaped(1.0, v0, a0, vf, af, a_max, j)
+    } else {
+        shaped(-1.0, v0, a0, vf, af, a_min, j)
+    }
+}
+
 /// Both pulse shapes from (v0, a0) to (vf, af): `[up, down]`, each `None` when it does not fit.
 pub(crate) fn pulse_shapes(
     v0: f64,
