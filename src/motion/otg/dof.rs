@@ -47,8 +47,8 @@ struct Way {
 }
 
 impl Way {
-    /// The extremal profiles after brake `ph` ending in `from`; `None` when there are none.
-    fn new(ph: Brake, from: State1, target: State1, lim: Limits1) -> Option<Way> {
+    /// The extremal profiles after brake `ph` ending in `from` (none when `cands.n` is 0).
+    fn new(ph: Brake, from: State1, target: State1, lim: Limits1) -> Way {
         let q = Problem {
             start: from,
             target,
@@ -73,7 +73,7 @@ impl Way {
             };
             cands.n = (cands.n + 1).min(cap);
         }
-        (way.cands.n > 0).then_some(way)
+        way
     }
 
     /// The minimum duration, brake included [s].
@@ -89,24 +89,31 @@ impl DofPlan {
         let start = State1 { j: 0.0, ..start };
         let target = State1 { j: 0.0, ..target };
         let (options, n_options) = brake(start, &lim);
-        let first = Way::new(options[0].0, options[0].1, target, lim);
-        let second = if n_options > 1 {
-            Way::new(options[1].0, options[1].1, target, lim)
-        } else {
-            None
-        };
-        let (way, alt) = match (first, second) {
-            (Some(a), Some(b)) if b.total() < a.total() => (b, Some(a)),
-            (Some(a), b) => (a, b),
-            (None, b) => (b?, None),
-        };
-        Some(DofPlan {
+        // Built in place: a plan is a few kB, and copies of it were a fifth of the time.
+        let mut plan = DofPlan {
             start,
             target,
-            t_min: way.total(),
-            way,
-            alt,
-        })
+            way: Way::new(options[0].0, options[0].1, target, lim),
+            t_min: 0.0,
+            alt: None,
+        };
+        if n_options > 1 {
+            let second = Way::new(options[1].0, options[1].1, target, lim);
+            if second.cands.n > 0 {
+                if plan.way.cands.n == 0 {
+                    plan.way = second;
+                } else if second.total() < plan.way.total() {
+                    plan.alt = Some(std::mem::replace(&mut plan.way, second));
+                } else {
+                    plan.alt = Some(second);
+                }
+            }
+        }
+        if plan.way.cands.n == 0 {
+            return None;
+        }
+        plan.t_min = plan.way.total();
+        Some(plan)
     }
 
     /// The minimum duration, brake included [s].

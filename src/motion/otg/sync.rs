@@ -77,20 +77,19 @@ fn analyse(dofs: &[DofInput]) -> Result<Vec<DofPlan>, OtgError> {
     for (i, d) in dofs.iter().enumerate() {
         d.validate(i)?;
     }
-    dofs.iter()
-        .enumerate()
-        .map(|(i, d)| {
-            let plan =
-                DofPlan::new(d.start, d.target, d.limits).ok_or(OtgError::NoProfile { dof: i })?;
-            if plan.min_duration() > MAX_DURATION {
-                return Err(OtgError::TooLong {
-                    dof: i,
-                    duration: plan.min_duration(),
-                });
-            }
-            Ok(plan)
-        })
-        .collect()
+    let mut plans = Vec::with_capacity(dofs.len());
+    for (i, d) in dofs.iter().enumerate() {
+        let plan =
+            DofPlan::new(d.start, d.target, d.limits).ok_or(OtgError::NoProfile { dof: i })?;
+        if plan.min_duration() > MAX_DURATION {
+            return Err(OtgError::TooLong {
+                dof: i,
+                duration: plan.min_duration(),
+            });
+        }
+        plans.push(plan);
+    }
+    Ok(plans)
 }
 
 /// Fits every DoF to `t`; the first DoF that cannot, as an error.
