@@ -102,6 +102,66 @@ fn quadratic_root(c: &Coeffs, n: usize, a: f64, b: f64) -> Option<f64> {
     [q / c[2], c[0] / q].into_iter().find(|&x| x > a && x < b)
 }
 
+/// Multiple of ε·Σ|cᵢ|·Rⁱ (R = max(|lo|, |hi|)) by which every Bernstein coefficient must clear
+/// zero to prove a polynomial root-free: it covers the round-off of the basis change (below
+/// 10³ for degree 4) and the touching threshold of the search (TOUCH_ERR·2·5 = 640) [1].
+const ROOT_FREE_MARGIN: f64 = 8192.0;
+
+/// Whether p (with `n` coefficients) provably has no root and no near-touch on [lo, hi]: its
+/// Bernstein coefficients there all share one sign, by a margin beyond round-off. p lies in
+/// their convex hull, so the search would find nothing; most family polynomials are root-free
+/// on their domains, and this test costs a fraction of the search.
+fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
+    let w = hi - lo;
+    if !(w > 0.0) || n > MAX_DEGREE + 1 {
+        return false;
+    }
+    // q(u) = p(lo + w·u): Taylor shift by lo (repeated synthetic division), then scale by wⁱ.
+    let mut q = *c;
+    for i in 0..n {
+        for k in (i..n - 1).rev() {
+            q[k] += lo * q[k + 1];
+        }
+    }
+    let mut s = 1.0;
+    for qi in q.iter_mut().take(n) {
+        *qi *= s;
+        s *= w;
+    }
+    let r = lo.abs().max(hi.abs());
+    let (mut m, mut ri) = (0.0, 1.0);
+    for &ci in c.iter().take(n) {
+        m += ci.abs() * ri;
+        ri *= r;
+    }
+    let margin = ROOT_FREE_MARGIN * f64::EPSILON * m;
+    // Bernstein coefficients of degree d = n − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
+    let d = n - 1;
+    let binom = |a: usize, b: usize| -> f64 {
+        let mut x = 1.0;
+        for t in 0..b {
+            x = x * (a - t) as f64 / (t + 1) as f64;
+        }
+        x
+    };
+    let mut sign = 0.0;
+    for k in 0..=d {
+        let mut b = 0.0;
+        for (i, &qi) in q.iter().enumerate().take(k + 1) {
+            b += binom(k, i) / binom(d, i) * qi;
+        }
+        if !(b.abs() > margin) {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = b.signum();
+        } else if b.signum() != sign {
+            return false;
+        }
+    }
+    true
+}
+
 /// Roots of the polynomial `c` (coefficients ascending, degree ≤ [`MAX_DEGREE`]) on [lo, hi],
 /// ascending, into `out`; returns how many. `None` when the polynomial vanishes identically.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
@@ -130,6 +190,9 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
             return Some(0);
         }
         _ => {}
+    }
+    if root_free(c, n, lo, hi) {
+        return Some(0);
     }
     let d = derivative(c);
     let mut crit = [0.0; MAX_ROOTS];
@@ -306,6 +369,42 @@ mod tests {
         let r = roots(&[a * b, -(a + b), 1.0], 0.0, 1.0);
         assert_eq!(r.len(), 2, "{r:?}");
         assert!((r[0] - a).abs() < 1e-9 && (r[1] - b).abs() < 1e-9);
+    }
+
+    #[test]
+    fn root_free_test_agrees_with_the_search() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut proved = 0;
+        for _ in 0..20000 {
+            let n = rng.random_range(3..=5);
+            let mut c = [0.0; MAX_DEGREE + 1];
+            for x in c.iter_mut().take(n) {
+                *x = rng.random_range(-2.0..2.0);
+            }
+            let lo = rng.random_range(-3.0..1.0);
+            let hi = lo + rng.random_range(0.0..3.0);
+            if root_free(&c, n, lo, hi) {
+                proved += 1;
+                // No sign change and no zero on a fine grid.
+                let (p0, _) = eval(&c, n, lo);
+                for i in 0..=1000 {
+                    let x = lo + (hi - lo) * (i as f64 / 1000.0);
+                    let (px, _) = eval(&c, n, x);
+                    assert!(
+                        px != 0.0 && (px < 0.0) == (p0 < 0.0),
+                        "{c:?} on [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+        // The test must prove something, or it saves nothing.
+        assert!(proved > 2000, "{proved}");
+        // A root inside is never excluded: (x − 0.5)(x + 0.5) on [0, 1], a double root at 0.3.
+        assert!(!root_free(&[-0.25, 0.0, 1.0, 0.0, 0.0], 3, 0.0, 1.0));
+        assert!(!root_free(&[0.09, -0.6, 1.0, 0.0, 0.0], 3, 0.0, 1.0));
+        // 1 + x² on [0, 2] has none (Bernstein coefficients 1, 1, 5).
+        assert!(root_free(&[1.0, 0.0, 1.0, 0.0, 0.0], 3, 0.0, 2.0));
     }
 
     #[test]
