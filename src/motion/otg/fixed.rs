@@ -8,7 +8,7 @@
 
 use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
-use super::profile::{Direction, Main, Reached, Shape};
+use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::{Pulse, pulse_shape};
 use super::roots::{SAMPLES, for_each_root_to_edges, refine};
 use crate::motion::state::State1;
@@ -40,6 +40,38 @@ fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
     }
     let mut ph = Main::new();
     (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
+}
+
+/// The end position of [`cruise`] from `s0` without building its phases: the same phases,
+/// integrated in the same order (so the same value, to the bit), for the residual search.
+fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<f64> {
+    let (p1, p2) = pulses(q, vc, combo)?;
+    let tc = t - p1.duration() - p2.duration();
+    if !(tc >= 0.0) {
+        return None;
+    }
+    let phases = [
+        (p1.r1, p1.j1),
+        (p1.hold, 0.0),
+        (p1.r2, -p1.j1),
+        (tc, 0.0),
+        (p2.r1, p2.j1),
+        (p2.hold, 0.0),
+        (p2.r2, -p2.j1),
+    ];
+    let mut s = s0;
+    let mut a_ref = s.a.abs();
+    for (dt, j) in phases {
+        if !(dt >= 0.0) || !dt.is_finite() {
+            return None;
+        }
+        // Zero-length phases are dropped, as `Phases::push` drops them.
+        if dt > 0.0 {
+            s = integrate(settle(s, j, a_ref), j, dt);
+            a_ref = a_ref.max(s.a.abs());
+        }
+    }
+    Some(s.p)
 }
 
 /// Bisection steps on the reduced jerk (each a full minimum-time solve; used rarely).
@@ -318,7 +350,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let f = |vc: f64| cruise(q, vc, t, combo).map(|ph| ph.end_state(s0).p - dp);
+        let f = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|p| p - dp);
         let Some((lo, hi)) = cruise_domain(q, cands, t, combo) else {
             continue;
         };
