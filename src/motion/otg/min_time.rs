@@ -102,6 +102,7 @@ fn closed_roots(
     poly: &[f64],
     lo: f64,
     hi: f64,
+    valid: (f64, f64),
     ends: &[f64],
     tiny: f64,
     f: &impl Fn(f64) -> Option<f64>,
@@ -112,10 +113,58 @@ fn closed_roots(
     if !(lo <= hi) {
         return true;
     }
-    let Some((r, n)) = poly_roots(poly, lo, hi) else {
-        return false;
+    // Only the part of the domain where the family's phases can exist holds profiles.
+    let (vlo, vhi) = (lo.max(valid.0), hi.min(valid.1));
+    let (r, n) = if vlo <= vhi {
+        let Some(rn) = poly_roots(poly, vlo, vhi) else {
+            return false;
+        };
+        rn
+    } else {
+        ([0.0; MAX_ROOTS], 0)
     };
     closed_roots_of(&r[..n], lo, hi, ends, tiny, f, screen, keep, found)
+}
+
+/// Relative widening of a family's valid sub-interval [1].
+const VALID_WIDEN_REL: f64 = 1e-6;
+/// Relative size, against the squared scale, of the slack the holds and peaks are forgiven
+/// (their tolerances and the round-off of the squared bounds) [1].
+const VALID_WIDEN_SQ: f64 = 1e-9;
+
+/// The widening of a bound r = √r2 whose terms have the squared scale `scale2`.
+fn widen(r: f64, scale2: f64) -> f64 {
+    VALID_WIDEN_REL * (1.0 + r) + (VALID_WIDEN_SQ * scale2).sqrt()
+}
+
+/// The hull of {x ∈ [lo, hi] : x² ≥ r2}, widened (the holds of `Acc0`, `Acc1` are
+/// non-negative only there). Empty when lo > hi.
+fn abs_at_least(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
+    if !(r2 > 0.0) {
+        return (lo, hi);
+    }
+    let r = r2.sqrt();
+    let r = r - widen(r, scale2);
+    if !(r > 0.0) {
+        return (lo, hi);
+    }
+    match (lo <= -r, hi >= r) {
+        (true, true) => (lo, hi),
+        (true, false) => (lo, hi.min(-r)),
+        (false, true) => (lo.max(r), hi),
+        (false, false) => (1.0, 0.0),
+    }
+}
+
+/// The part of [lo, hi] with x² ≤ r2, widened (`None`'s peak √(k + A3²) stays within its
+/// limits only there).
+fn abs_at_most(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
+    if r2.is_nan() {
+        return (lo, hi);
+    }
+    let r = r2.max(0.0).sqrt();
+    let r = r + widen(r, scale2);
+    (lo.max(-r), hi.min(r))
 }
 
 /// The real roots of `poly` on [lo, hi] widened by round-off (a root on a domain end may land
@@ -397,8 +446,21 @@ fn families(
     let (q0, q1) = closed::none_parts(v0, a0, af, dp, k, j);
     let quartic = closed::none_quartic(&q0, &q1, k);
     let eval = |c: &[f64], x: f64| c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci);
+    // |A1| = √(k + A3²) ≤ a_max on the up branch, ≤ −a0 on the down branch (A1 ≥ a0).
+    let none_valid = {
+        let mut r2 = a_max * a_max - k;
+        if a0 < 0.0 {
+            r2 = r2.max(a0 * a0 - k);
+        }
+        let scale2 = a_max * a_max + a0 * a0 + k.abs() + j * (a_max - a_min);
+        abs_at_most(a_min, a3_hi, r2, scale2)
+    };
     let none_roots = if closed_form && a_min <= a3_hi {
-        poly_roots(&quartic, a_min, a3_hi)
+        if none_valid.0 <= none_valid.1 {
+            poly_roots(&quartic, none_valid.0, none_valid.1)
+        } else {
+            Some(([0.0; MAX_ROOTS], 0))
+        }
     } else {
         None
     };
@@ -500,6 +562,13 @@ fn families(
                 &poly,
                 a_min,
                 a3_hi,
+                // The hold h1 ≥ 0 where A3² ≥ a_max² − k.
+                abs_at_least(
+                    a_min,
+                    a3_hi,
+                    a_max * a_max - k,
+                    a_max * a_max + k.abs() + j * a_max,
+                ),
                 &sp,
                 tiny,
                 &f,
@@ -540,6 +609,13 @@ fn families(
                 &poly,
                 lo,
                 a_max,
+                // The hold h3 ≥ 0 where A1² ≥ a_min² + k.
+                abs_at_least(
+                    lo,
+                    a_max,
+                    a_min * a_min + k,
+                    a_min * a_min + k.abs() - j * a_min,
+                ),
                 &sp,
                 tiny,
                 &f,
@@ -574,6 +650,7 @@ fn families(
                 &poly,
                 lo,
                 hi,
+                (lo, hi),
                 &[],
                 tiny,
                 &f,
