@@ -149,6 +149,9 @@ fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
 const INWARD_STEPS: usize = 8;
 /// Iterations of the domain-end search (it stops far earlier, at the f64 resolution).
 const DOMAIN_ITER: usize = 100;
+/// Width of the boundary pair the domain-end search stops at, relative to the velocity band:
+/// below the resolution of the 32 bisection steps it stands in for [1].
+const DOMAIN_PAIR_REL: f64 = 1.0 / (1u64 << 34) as f64;
 
 /// The velocity change a pulse shape needs at least, in its own frame (up: `s` = 1): its peak
 /// √(j·Δv + (a0² + af²)/2) must reach max(a0, af) [·/s].
@@ -204,15 +207,23 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
 /// The last cruise velocity with non-negative slack between `inside` (slack `h_in` ≥ 0) and
 /// `outside` (negative slack, possibly −∞): Illinois where both slacks are finite (the slack
 /// is smooth and monotone there), bisection where a pulse does not exist.
-fn domain_end(q: &Problem, inside: f64, h_in: f64, outside: f64, t: f64, combo: Combo) -> f64 {
+fn domain_end(
+    q: &Problem,
+    inside: f64,
+    h_in: f64,
+    outside: f64,
+    t: f64,
+    combo: Combo,
+) -> (f64, f64) {
     let (mut a, mut ga) = (inside, h_in);
     let mut b = outside;
     let mut gb = slack(q, b, t, combo);
     let mut side = 0i8;
-    // The velocity band sets the scale where an end lies near zero velocity.
-    let scale = q.lim.v_max - q.lim.v_min;
+    // Only as fine as the bisection it stands in for (see `replay_bisection`, which evaluates
+    // the few steps landing inside the pair): 2⁻³⁴ of the velocity band.
+    let tol = (q.lim.v_max - q.lim.v_min) * DOMAIN_PAIR_REL;
     for _ in 0..DOMAIN_ITER {
-        if (b - a).abs() <= 2.0 * f64::EPSILON * a.abs().max(b.abs()).max(scale) {
+        if (b - a).abs() <= tol {
             break;
         }
         let mut m = if gb.is_finite() {
@@ -241,7 +252,59 @@ fn domain_end(q: &Problem, inside: f64, h_in: f64, outside: f64, t: f64, combo: 
             side = 1;
         }
     }
-    a
+    (a, b)
+}
+
+/// Bisection steps locating an end of the cruise domain from the best point to the limit.
+/// The end is where these steps land (not the exact boundary): the fitted profiles, and so
+/// every sampled setpoint downstream, depend on it to the last bit.
+const DOMAIN_BISECTIONS: usize = 32;
+
+/// The end of `DOMAIN_BISECTIONS` bisection steps between `v_in` (inside) and `limit`
+/// (outside), replayed against a known boundary pair: `a` inside, `b` outside, with every
+/// point from `v_in` to `a` inside and every point from `b` on outside (the slack is unimodal
+/// there). Only steps landing between `a` and `b` evaluate the slack, so the bisection costs
+/// comparisons, and its result is the one plain bisection gives.
+fn replay_bisection(q: &Problem, v_in: f64, limit: f64, ab: (f64, f64), t: f64, c: Combo) -> f64 {
+    let (mut a, mut b) = ab;
+    let dir = if limit > v_in { 1.0 } else { -1.0 };
+    let (mut inside, mut outside) = (v_in, limit);
+    for _ in 0..DOMAIN_BISECTIONS {
+        let m = 0.5 * (inside + outside);
+        let is_in = if dir * (m - a) <= 0.0 {
+            true
+        } else if dir * (m - b) >= 0.0 {
+            false
+        } else {
+            let g = slack(q, m, t, c) >= 0.0;
+            if g {
+                a = m;
+            } else {
+                b = m;
+            }
+            g
+        };
+        if is_in {
+            inside = m;
+        } else {
+            outside = m;
+        }
+    }
+    inside
+}
+
+/// Plain bisection, the reference the replay stands in for (used if its premise fails).
+fn bisection(q: &Problem, v_in: f64, limit: f64, t: f64, c: Combo) -> f64 {
+    let (mut inside, mut outside) = (v_in, limit);
+    for _ in 0..DOMAIN_BISECTIONS {
+        let m = 0.5 * (inside + outside);
+        if slack(q, m, t, c) >= 0.0 {
+            inside = m;
+        } else {
+            outside = m;
+        }
+    }
+    inside
 }
 
 /// The interval of cruise velocities whose pulses fit into `t`. Each pulse's duration grows
@@ -296,22 +359,40 @@ fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Optio
         return None;
     }
     let (e_lo, e_hi) = existence(q, combo);
-    let edge = |limit: f64| {
-        // Where the pulses stop existing before the limit, the domain may end there, with
-        // slack to spare: try the last point where both pulses exist first.
-        let mut limit = limit;
+    // A close pair (inside, outside) at the domain's end towards `limit`.
+    let pair = |limit: f64| {
         let e = if limit < v_in { e_lo } else { e_hi };
-        if e.is_finite() && (e - limit) * (e - v_in) <= 0.0 {
-            match inward(q, e, v_in, t, combo) {
-                Some((x, h)) if h >= 0.0 => return x,
-                Some((x, _)) => limit = x,
-                None => {}
+        if e.is_finite()
+            && (e - limit) * (e - v_in) <= 0.0
+            && let Some((x, hx)) = inward(q, e, v_in, t, combo)
+        {
+            if !(hx >= 0.0) {
+                return domain_end(q, v_in, h, x, t, combo);
+            }
+            // Where the pulses stop existing the domain may end with slack to spare: the
+            // point just past the existence end is then outside.
+            let dir = if limit > v_in { 1.0 } else { -1.0 };
+            let y = x + dir * 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            if (y - limit) * dir < 0.0 {
+                let hy = slack(q, y, t, combo);
+                if !(hy >= 0.0) {
+                    return (x, y);
+                }
+                return domain_end(q, y, hy, limit, t, combo);
             }
         }
+        domain_end(q, v_in, h, limit, t, combo)
+    };
+    let edge = |limit: f64| {
         if slack(q, limit, t, combo) >= 0.0 {
             return limit;
         }
-        domain_end(q, v_in, h, limit, t, combo)
+        let x = replay_bisection(q, v_in, limit, pair(limit), t, combo);
+        if slack(q, x, t, combo) >= 0.0 {
+            x
+        } else {
+            bisection(q, v_in, limit, t, combo)
+        }
     };
     Some((edge(l.v_min), edge(l.v_max)))
 }
