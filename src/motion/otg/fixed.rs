@@ -8,8 +8,8 @@
 
 use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
-use super::profile::{Direction, Phases, Reached, Shape};
-use super::pulse::{Pulse, pulse_shapes};
+use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
+use super::pulse::{Pulse, pulse_shape};
 use super::roots::{SAMPLES, for_each_root_to_edges, refine};
 use crate::motion::state::State1;
 
@@ -22,20 +22,56 @@ type Combo = (usize, usize);
 /// The two pulses around a cruise at `vc` with the shapes of `combo`.
 fn pulses(q: &Problem, vc: f64, combo: Combo) -> Option<(Pulse, Pulse)> {
     let l = &q.lim;
-    let p1 = pulse_shapes(q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max)[combo.0]?;
-    let p2 = pulse_shapes(vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max)[combo.1]?;
+    let p1 = pulse_shape(
+        combo.0, q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max,
+    )?;
+    let p2 = pulse_shape(
+        combo.1, vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max,
+    )?;
     Some((p1, p2))
 }
 
 /// The cruise profile through (vc, 0) of total duration `t`, if its phases are non-negative.
-fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Phases> {
+fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
     let (p1, p2) = pulses(q, vc, combo)?;
     let tc = t - p1.duration() - p2.duration();
     if !(tc >= 0.0) {
         return None;
     }
-    let mut ph = Phases::new();
+    let mut ph = Main::new();
     (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
+}
+
+/// The end position of [`cruise`] from `s0` without building its phases: the same phases,
+/// integrated in the same order (so the same value, to the bit), for the residual search.
+fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<f64> {
+    let (p1, p2) = pulses(q, vc, combo)?;
+    let tc = t - p1.duration() - p2.duration();
+    if !(tc >= 0.0) {
+        return None;
+    }
+    let phases = [
+        (p1.r1, p1.j1),
+        (p1.hold, 0.0),
+        (p1.r2, -p1.j1),
+        (tc, 0.0),
+        (p2.r1, p2.j1),
+        (p2.hold, 0.0),
+        (p2.r2, -p2.j1),
+    ];
+    let mut s = s0;
+    let mut a_ref = s.a.abs();
+    for (dt, j) in phases {
+        if !(dt >= 0.0) || !dt.is_finite() {
+            return None;
+        }
+        // Zero-length phases are dropped, as `Phases::push` drops them.
+        if dt > 0.0 {
+            s = integrate(settle(s, j, a_ref), j, dt);
+            a_ref = a_ref.max(s.a.abs());
+        }
+    }
+    Some(s.p)
 }
 
 /// Bisection steps on the reduced jerk (each a full minimum-time solve; used rarely).
@@ -48,7 +84,7 @@ const JERK_DURATION_REL: f64 = 1e-12;
 /// The fallback for durations the cruise profiles cannot meet: the time-optimal profile under
 /// a reduced jerk limit j′. Its minimum duration grows monotonically as j′ shrinks (fewer
 /// profiles are allowed), so bisection on j′ finds the one that takes `t`.
-fn reduced_jerk(q: &Problem, t: f64) -> Option<(Phases, Shape)> {
+fn reduced_jerk(q: &Problem, t: f64) -> Option<(Main, Shape)> {
     let t_of = |j: f64| {
         let qj = Problem {
             lim: super::problem::Limits1 { j_max: j, ..q.lim },
@@ -101,15 +137,174 @@ fn reduced_jerk(q: &Problem, t: f64) -> Option<(Phases, Shape)> {
     done(found?)
 }
 
-/// Bisection steps to locate an end of the cruise domain (to the f64 resolution).
-const DOMAIN_BISECTIONS: usize = 32;
-
 /// Slack of the cruise: t − (pulse durations) [s], or −∞ where a pulse does not exist.
 fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
     match pulses(q, vc, combo) {
         Some((p1, p2)) => t - p1.duration() - p2.duration(),
         None => f64::NEG_INFINITY,
     }
+}
+
+/// Steps of a few f64 each tried when moving a closed-form existence end inward.
+const INWARD_STEPS: usize = 8;
+/// Iterations of the domain-end search (it stops far earlier, at the f64 resolution).
+const DOMAIN_ITER: usize = 100;
+/// Width of the boundary pair the domain-end search stops at, relative to the velocity band:
+/// below the resolution of the 32 bisection steps it stands in for [1].
+const DOMAIN_PAIR_REL: f64 = 1.0 / (1u64 << 34) as f64;
+
+/// The velocity change a pulse shape needs at least, in its own frame (up: `s` = 1): its peak
+/// √(j·Δv + (a0² + af²)/2) must reach max(a0, af) [·/s].
+fn min_change(s: f64, a0: f64, af: f64, j: f64) -> f64 {
+    let lo = (s * a0).max(s * af).max(0.0);
+    (lo * lo - (a0 * a0 + af * af) / 2.0) / j
+}
+
+/// The cruise velocities where both pulses of `combo` can exist, from the closed form of each
+/// shape's smallest velocity change (ends only up to round-off; see [`inward`]).
+fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
+    let j = q.lim.j_max;
+    let sign = |k: usize| if k == 0 { 1.0 } else { -1.0 };
+    let (s1, s2) = (sign(combo.0), sign(combo.1));
+    let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
+    // First pulse v0 → vc: s1·(vc − v0) ≥ m1; second vc → vf: s2·(vf − vc) ≥ m2.
+    let e1 = v0 + s1 * min_change(s1, a0, 0.0, j);
+    let e2 = vf - s2 * min_change(s2, 0.0, af, j);
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    if s1 > 0.0 {
+        lo = lo.max(e1);
+    } else {
+        hi = hi.min(e1);
+    }
+    if s2 > 0.0 {
+        hi = hi.min(e2);
+    } else {
+        lo = lo.max(e2);
+    }
+    (lo, hi)
+}
+
+/// The first point from `e` towards `inside` (a few f64 steps at most) where both pulses
+/// exist, with its slack.
+fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
+    let dir = if inside > e { 1.0 } else { -1.0 };
+    let mut step = 4.0 * f64::EPSILON * e.abs().max(f64::MIN_POSITIVE);
+    let mut x = e;
+    for _ in 0..INWARD_STEPS {
+        if (dir > 0.0 && x > inside) || (dir < 0.0 && x < inside) {
+            return None;
+        }
+        let h = slack(q, x, t, combo);
+        if h > f64::NEG_INFINITY {
+            return Some((x, h));
+        }
+        x = e + dir * step;
+        step *= 4.0;
+    }
+    None
+}
+
+/// The last cruise velocity with non-negative slack between `inside` (slack `h_in` ≥ 0) and
+/// `outside` (negative slack, possibly −∞): Illinois where both slacks are finite (the slack
+/// is smooth and monotone there), bisection where a pulse does not exist.
+fn domain_end(
+    q: &Problem,
+    inside: f64,
+    h_in: f64,
+    outside: f64,
+    t: f64,
+    combo: Combo,
+) -> (f64, f64) {
+    let (mut a, mut ga) = (inside, h_in);
+    let mut b = outside;
+    let mut gb = slack(q, b, t, combo);
+    let mut side = 0i8;
+    // Only as fine as the bisection it stands in for (see `replay_bisection`, which evaluates
+    // the few steps landing inside the pair): 2⁻³⁴ of the velocity band.
+    let tol = (q.lim.v_max - q.lim.v_min) * DOMAIN_PAIR_REL;
+    for _ in 0..DOMAIN_ITER {
+        if (b - a).abs() <= tol {
+            break;
+        }
+        let mut m = if gb.is_finite() {
+            (a * gb - b * ga) / (gb - ga)
+        } else {
+            0.5 * (a + b)
+        };
+        if !(m > a.min(b) && m < a.max(b)) {
+            m = 0.5 * (a + b);
+        }
+        let gm = slack(q, m, t, combo);
+        if gm >= 0.0 {
+            (a, ga) = (m, gm);
+            if side == -1 && gb.is_finite() {
+                gb /= 2.0;
+            }
+            side = -1;
+            if gm == 0.0 {
+                break;
+            }
+        } else {
+            (b, gb) = (m, gm);
+            if side == 1 {
+                ga /= 2.0;
+            }
+            side = 1;
+        }
+    }
+    (a, b)
+}
+
+/// Bisection steps locating an end of the cruise domain from the best point to the limit.
+/// The end is where these steps land (not the exact boundary): the fitted profiles, and so
+/// every sampled setpoint downstream, depend on it to the last bit.
+const DOMAIN_BISECTIONS: usize = 32;
+
+/// The end of `DOMAIN_BISECTIONS` bisection steps between `v_in` (inside) and `limit`
+/// (outside), replayed against a known boundary pair: `a` inside, `b` outside, with every
+/// point from `v_in` to `a` inside and every point from `b` on outside (the slack is unimodal
+/// there). Only steps landing between `a` and `b` evaluate the slack, so the bisection costs
+/// comparisons, and its result is the one plain bisection gives.
+fn replay_bisection(q: &Problem, v_in: f64, limit: f64, ab: (f64, f64), t: f64, c: Combo) -> f64 {
+    let (mut a, mut b) = ab;
+    let dir = if limit > v_in { 1.0 } else { -1.0 };
+    let (mut inside, mut outside) = (v_in, limit);
+    for _ in 0..DOMAIN_BISECTIONS {
+        let m = 0.5 * (inside + outside);
+        let is_in = if dir * (m - a) <= 0.0 {
+            true
+        } else if dir * (m - b) >= 0.0 {
+            false
+        } else {
+            let g = slack(q, m, t, c) >= 0.0;
+            if g {
+                a = m;
+            } else {
+                b = m;
+            }
+            g
+        };
+        if is_in {
+            inside = m;
+        } else {
+            outside = m;
+        }
+    }
+    inside
+}
+
+/// Plain bisection, the reference the replay stands in for (used if its premise fails).
+fn bisection(q: &Problem, v_in: f64, limit: f64, t: f64, c: Combo) -> f64 {
+    let (mut inside, mut outside) = (v_in, limit);
+    for _ in 0..DOMAIN_BISECTIONS {
+        let m = 0.5 * (inside + outside);
+        if slack(q, m, t, c) >= 0.0 {
+            inside = m;
+        } else {
+            outside = m;
+        }
+    }
+    inside
 }
 
 /// The interval of cruise velocities whose pulses fit into `t`. Each pulse's duration grows
@@ -163,20 +358,41 @@ fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Optio
     if !(h >= 0.0) {
         return None;
     }
+    let (e_lo, e_hi) = existence(q, combo);
+    // A close pair (inside, outside) at the domain's end towards `limit`.
+    let pair = |limit: f64| {
+        let e = if limit < v_in { e_lo } else { e_hi };
+        if e.is_finite()
+            && (e - limit) * (e - v_in) <= 0.0
+            && let Some((x, hx)) = inward(q, e, v_in, t, combo)
+        {
+            if !(hx >= 0.0) {
+                return domain_end(q, v_in, h, x, t, combo);
+            }
+            // Where the pulses stop existing the domain may end with slack to spare: the
+            // point just past the existence end is then outside.
+            let dir = if limit > v_in { 1.0 } else { -1.0 };
+            let y = x + dir * 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            if (y - limit) * dir < 0.0 {
+                let hy = slack(q, y, t, combo);
+                if !(hy >= 0.0) {
+                    return (x, y);
+                }
+                return domain_end(q, y, hy, limit, t, combo);
+            }
+        }
+        domain_end(q, v_in, h, limit, t, combo)
+    };
     let edge = |limit: f64| {
         if slack(q, limit, t, combo) >= 0.0 {
             return limit;
         }
-        let (mut inside, mut outside) = (v_in, limit);
-        for _ in 0..DOMAIN_BISECTIONS {
-            let m = 0.5 * (inside + outside);
-            if slack(q, m, t, combo) >= 0.0 {
-                inside = m;
-            } else {
-                outside = m;
-            }
+        let x = replay_bisection(q, v_in, limit, pair(limit), t, combo);
+        if slack(q, x, t, combo) >= 0.0 {
+            x
+        } else {
+            bisection(q, v_in, limit, t, combo)
         }
-        inside
     };
     Some((edge(l.v_min), edge(l.v_max)))
 }
@@ -187,7 +403,7 @@ fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Optio
 /// duration, where no duration is blocked. Between two extremal durations a failure of the
 /// cruise profiles almost always means a blocked interval, and proving it with the fallbacks
 /// costs far more than moving on to the next extremal duration (which the caller then does).
-pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Phases, Shape)> {
+pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shape)> {
     for c in cands.as_slice() {
         if (c.duration - t).abs() <= SAME_DURATION_REL * t.max(1.0) {
             return Some((c.phases, c.shape));
@@ -200,7 +416,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Phases, Sh
     };
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
-    let mut best: Option<Phases> = None;
+    let mut best: Option<Main> = None;
     // Try first the shapes a cruise at the mean velocity would use: up into it when it lies
     // above where the start acceleration settles, down out of it towards the target.
     let j = q.lim.j_max;
@@ -215,7 +431,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Phases, Sh
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let f = |vc: f64| cruise(q, vc, t, combo).map(|ph| ph.end_state(s0).p - dp);
+        let f = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|p| p - dp);
         let Some((lo, hi)) = cruise_domain(q, cands, t, combo) else {
             continue;
         };

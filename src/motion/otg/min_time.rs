@@ -14,7 +14,7 @@
 use super::closed;
 use super::poly::{MAX_ROOTS, polish, roots_in};
 use super::problem::Problem;
-use super::profile::{Direction, Phases, Reached, Shape, integrate};
+use super::profile::{Direction, Main, Reached, Shape, integrate};
 use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
 use crate::motion::state::State1;
@@ -37,7 +37,7 @@ const PEAK_REL_TOL: f64 = 1e-12;
 /// One accepted profile of the main part (after any brake), with jerks in the original frame.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Candidate {
-    pub(crate) phases: Phases,
+    pub(crate) phases: Main,
     pub(crate) duration: f64,
     pub(crate) shape: Shape,
 }
@@ -52,7 +52,7 @@ pub(crate) struct Candidates {
 impl Candidates {
     fn new() -> Self {
         let empty = Candidate {
-            phases: Phases::new(),
+            phases: Main::new(),
             duration: 0.0,
             shape: Shape {
                 direction: Direction::Up,
@@ -102,6 +102,7 @@ fn closed_roots(
     poly: &[f64],
     lo: f64,
     hi: f64,
+    valid: (f64, f64),
     ends: &[f64],
     tiny: f64,
     f: &impl Fn(f64) -> Option<f64>,
@@ -112,12 +113,86 @@ fn closed_roots(
     if !(lo <= hi) {
         return true;
     }
-    let mut r = [0.0; MAX_ROOTS];
-    // Widened by round-off: a root on a domain end may land a hair outside.
-    let w = PEAK_REL_TOL * (1.0 + lo.abs().max(hi.abs()));
-    let Some(n) = roots_in(poly, lo - w, hi + w, &mut r) else {
-        return false;
+    // Only the part of the domain where the family's phases can exist holds profiles.
+    let (vlo, vhi) = (lo.max(valid.0), hi.min(valid.1));
+    let (r, n) = if vlo <= vhi {
+        let Some(rn) = poly_roots(poly, vlo, vhi) else {
+            return false;
+        };
+        rn
+    } else {
+        ([0.0; MAX_ROOTS], 0)
     };
+    closed_roots_of(&r[..n], lo, hi, ends, tiny, f, screen, keep, found)
+}
+
+/// Relative widening of a family's valid sub-interval [1].
+const VALID_WIDEN_REL: f64 = 1e-6;
+/// Relative size, against the squared scale, of the slack the holds and peaks are forgiven
+/// (their tolerances and the round-off of the squared bounds) [1].
+const VALID_WIDEN_SQ: f64 = 1e-9;
+
+/// The widening of a bound r = √r2 whose terms have the squared scale `scale2`.
+fn widen(r: f64, scale2: f64) -> f64 {
+    VALID_WIDEN_REL * (1.0 + r) + (VALID_WIDEN_SQ * scale2).sqrt()
+}
+
+/// The hull of {x ∈ [lo, hi] : x² ≥ r2}, widened (the holds of `Acc0`, `Acc1` are
+/// non-negative only there). Empty when lo > hi.
+fn abs_at_least(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
+    if !(r2 > 0.0) {
+        return (lo, hi);
+    }
+    let r = r2.sqrt();
+    let r = r - widen(r, scale2);
+    if !(r > 0.0) {
+        return (lo, hi);
+    }
+    match (lo <= -r, hi >= r) {
+        (true, true) => (lo, hi),
+        (true, false) => (lo, hi.min(-r)),
+        (false, true) => (lo.max(r), hi),
+        (false, false) => (1.0, 0.0),
+    }
+}
+
+/// The part of [lo, hi] with x² ≤ r2, widened (`None`'s peak √(k + A3²) stays within its
+/// limits only there).
+fn abs_at_most(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
+    if r2.is_nan() {
+        return (lo, hi);
+    }
+    let r = r2.max(0.0).sqrt();
+    let r = r + widen(r, scale2);
+    (lo.max(-r), hi.min(r))
+}
+
+/// The real roots of `poly` on [lo, hi] widened by round-off (a root on a domain end may land
+/// a hair outside); `None` when it vanishes identically.
+fn poly_roots(poly: &[f64], lo: f64, hi: f64) -> Option<([f64; MAX_ROOTS], usize)> {
+    let mut r = [0.0; MAX_ROOTS];
+    let w = PEAK_REL_TOL * (1.0 + lo.abs().max(hi.abs()));
+    let n = roots_in(poly, lo - w, hi + w, &mut r)?;
+    Some((r, n))
+}
+
+/// [`closed_roots`] with the polynomial's roots `r` already found (shared by the two branches
+/// of `None`, whose squared residual is one quartic).
+#[allow(clippy::too_many_arguments)]
+fn closed_roots_of(
+    r: &[f64],
+    lo: f64,
+    hi: f64,
+    ends: &[f64],
+    tiny: f64,
+    f: &impl Fn(f64) -> Option<f64>,
+    screen: impl Fn(f64) -> bool,
+    keep: impl Fn(f64) -> bool,
+    found: &mut impl FnMut(f64),
+) -> bool {
+    if !(lo <= hi) {
+        return true;
+    }
     // A root on a domain end (a phase of zero length) may only touch zero there, the
     // polynomial's pair of roots beside it lost to rounding: the ends are checked directly, as
     // the sampled search checks every sample.
@@ -131,7 +206,7 @@ fn closed_roots(
             found(e);
         }
     }
-    for &x in r[..n].iter().filter(|&&x| keep(x)) {
+    for &x in r.iter().filter(|&&x| keep(x)) {
         // Refined within the sampled search's own bracket when it has one, so that both
         // searches give the same f64 root (outputs stay byte-identical).
         if let Some((a, b)) = grid_bracket(x, lo, hi, ends)
@@ -216,7 +291,7 @@ fn poly_small(c: &[f64], x: f64, bound: f64) -> bool {
 }
 
 /// Offers `ph` (jerks in the frame of `sign`) to `orig`; keeps it when accepted.
-fn offer(out: &mut Candidates, orig: &Problem, ph: &Phases, sign: f64, reached: Reached) {
+fn offer(out: &mut Candidates, orig: &Problem, ph: &Main, sign: f64, reached: Reached) {
     let mut phases = *ph;
     for j in phases.j[..phases.n].iter_mut() {
         *j *= sign;
@@ -264,8 +339,8 @@ impl Five {
         s.p
     }
 
-    fn phases(&self) -> Phases {
-        let mut ph = Phases::new();
+    fn phases(&self) -> Main {
+        let mut ph = Main::new();
         for i in 0..5 {
             ph.push(self.t[i], self.j[i]);
         }
@@ -332,7 +407,7 @@ fn families(
     let dv = q.target.v - q.start.v;
     // A1² − A3² = K for the shapes without plateaus.
     let k = j * dv + (a0 * a0 - af * af) / 2.0;
-    let resid = |ph: &Phases| ph.end_state(s0).p - dp;
+    let resid = |ph: &Main| ph.end_state(s0).p - dp;
     let resid5 = |f5: &Five| f5.end_p(s0) - dp;
     let tiny = ROOT_TINY_REL * dp.abs().max(1.0);
 
@@ -342,8 +417,8 @@ fn families(
     let seconds = pulse_shapes(l.v_max, 0.0, q.target.v, af, a_max, a_min, j);
     for p1 in firsts.iter().flatten() {
         for p2 in seconds.iter().flatten() {
-            let mut ph = Phases::new();
-            let mut tail = Phases::new();
+            let mut ph = Main::new();
+            let mut tail = Main::new();
             if !(p1.push_into(&mut ph) && p2.push_into(&mut tail)) {
                 continue;
             }
@@ -371,6 +446,24 @@ fn families(
     let (q0, q1) = closed::none_parts(v0, a0, af, dp, k, j);
     let quartic = closed::none_quartic(&q0, &q1, k);
     let eval = |c: &[f64], x: f64| c.iter().rev().fold(0.0, |acc, &ci| acc * x + ci);
+    // |A1| = √(k + A3²) ≤ a_max on the up branch, ≤ −a0 on the down branch (A1 ≥ a0).
+    let none_valid = {
+        let mut r2 = a_max * a_max - k;
+        if a0 < 0.0 {
+            r2 = r2.max(a0 * a0 - k);
+        }
+        let scale2 = a_max * a_max + a0 * a0 + k.abs() + j * (a_max - a_min);
+        abs_at_most(a_min, a3_hi, r2, scale2)
+    };
+    let none_roots = if closed_form && a_min <= a3_hi {
+        if none_valid.0 <= none_valid.1 {
+            poly_roots(&quartic, none_valid.0, none_valid.1)
+        } else {
+            Some(([0.0; MAX_ROOTS], 0))
+        }
+    } else {
+        None
+    };
     for branch in [1.0, -1.0] {
         let a1_of = |a3: f64| -> Option<f64> {
             let rad = k + a3 * a3;
@@ -420,9 +513,14 @@ fn families(
             let y = -eval(&q0, x) / eval(&q1, x);
             !((y - a1).abs() > (y + a1).abs())
         };
-        if !(closed_form
-            && closed_roots(
-                &quartic,
+        let shared = match &none_roots {
+            Some((r, n)) => Some(&r[..*n]),
+            None if closed_form && !(a_min <= a3_hi) => Some(&[][..]),
+            None => None,
+        };
+        if !(shared.is_some()
+            && closed_roots_of(
+                shared.unwrap_or(&[]),
                 a_min,
                 a3_hi,
                 &sp[..ns],
@@ -464,6 +562,13 @@ fn families(
                 &poly,
                 a_min,
                 a3_hi,
+                // The hold h1 ≥ 0 where A3² ≥ a_max² − k.
+                abs_at_least(
+                    a_min,
+                    a3_hi,
+                    a_max * a_max - k,
+                    a_max * a_max + k.abs() + j * a_max,
+                ),
                 &sp,
                 tiny,
                 &f,
@@ -504,6 +609,13 @@ fn families(
                 &poly,
                 lo,
                 a_max,
+                // The hold h3 ≥ 0 where A1² ≥ a_min² + k.
+                abs_at_least(
+                    lo,
+                    a_max,
+                    a_min * a_min + k,
+                    a_min * a_min + k.abs() - j * a_min,
+                ),
                 &sp,
                 tiny,
                 &f,
@@ -538,6 +650,7 @@ fn families(
                 &poly,
                 lo,
                 hi,
+                (lo, hi),
                 &[],
                 tiny,
                 &f,

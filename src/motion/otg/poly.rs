@@ -25,34 +25,47 @@ const POLISH_GROWTH: f64 = 10.0;
 /// Polishing steps tried on each side (up to POLISH_STEP0_REL·10¹¹ = 1 % of the scale).
 const POLISH_STEPS: usize = 12;
 
-/// p(x) and an error bound of its evaluation (coefficients ascending).
-fn eval(c: &[f64], x: f64) -> (f64, f64) {
-    let (mut p, mut m) = (0.0, 0.0);
+/// Coefficients ascending, padded with zeros above the degree: fixed-size, so evaluation
+/// unrolls.
+type Coeffs = [f64; MAX_DEGREE + 1];
+
+/// p(x) and an error bound of its evaluation; `n` is the number of coefficients. The zero
+/// padding above them leaves p and the bound exactly as a Horner loop over the n would.
+#[inline(always)]
+fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
+    let (mut p, mut m) = (0.0f64, 0.0f64);
     for &ci in c.iter().rev() {
         p = p * x + ci;
         m = m * x.abs() + ci.abs();
     }
-    (p, m * f64::EPSILON * (2 * c.len()) as f64)
+    (p, m * f64::EPSILON * (2 * n) as f64)
 }
 
-fn derivative(c: &[f64]) -> ([f64; MAX_DEGREE], usize) {
-    let mut d = [0.0; MAX_DEGREE];
-    let n = c.len().saturating_sub(1);
-    for i in 0..n {
+fn derivative(c: &Coeffs) -> Coeffs {
+    let mut d = [0.0; MAX_DEGREE + 1];
+    for i in 0..MAX_DEGREE {
         d[i] = c[i + 1] * (i + 1) as f64;
     }
-    (d, n)
+    d
 }
 
 /// The root of p on [a, b] where p(a), p(b) differ in sign and p is monotone.
-fn bracketed(c: &[f64], d: &[f64], mut a: f64, mut pa: f64, mut b: f64, pb: f64) -> f64 {
+fn bracketed(
+    c: &Coeffs,
+    n: usize,
+    d: &Coeffs,
+    mut a: f64,
+    mut pa: f64,
+    mut b: f64,
+    pb: f64,
+) -> f64 {
     // Start from the secant: on a short monotone piece it is close already.
     let mut x = (a * pb - b * pa) / (pb - pa);
     if !(x > a && x < b) {
         x = 0.5 * (a + b);
     }
     for _ in 0..NEWTON_ITER {
-        let (px, err) = eval(c, x);
+        let (px, err) = eval(c, n, x);
         if px.abs() <= err {
             return x;
         }
@@ -61,7 +74,7 @@ fn bracketed(c: &[f64], d: &[f64], mut a: f64, mut pa: f64, mut b: f64, pb: f64)
         } else {
             b = x;
         }
-        let (dx, _) = eval(d, x);
+        let (dx, _) = eval(d, n - 1, x);
         let mut nx = x - px / dx;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
@@ -74,17 +87,97 @@ fn bracketed(c: &[f64], d: &[f64], mut a: f64, mut pa: f64, mut b: f64, pb: f64)
     x
 }
 
+/// For a quadratic, its root strictly inside (a, b) in closed form (the cancellation-free
+/// pair q/c2, c0/q with q = −(c1 + sign(c1)·√disc)/2); `None` for higher degrees or when
+/// round-off puts neither root inside (Newton then decides).
+fn quadratic_root(c: &Coeffs, n: usize, a: f64, b: f64) -> Option<f64> {
+    if n != 3 {
+        return None;
+    }
+    let disc = c[1] * c[1] - 4.0 * c[2] * c[0];
+    if !(disc >= 0.0) {
+        return None;
+    }
+    let q = -0.5 * (c[1] + disc.sqrt().copysign(c[1]));
+    [q / c[2], c[0] / q].into_iter().find(|&x| x > a && x < b)
+}
+
+/// Multiple of ε·Σ|cᵢ|·Rⁱ (R = max(|lo|, |hi|)) by which every Bernstein coefficient must clear
+/// zero to prove a polynomial root-free: it covers the round-off of the basis change (below
+/// 10³ for degree 4) and the touching threshold of the search (TOUCH_ERR·2·5 = 640) [1].
+const ROOT_FREE_MARGIN: f64 = 8192.0;
+
+/// Whether p (with `n` coefficients) provably has no root and no near-touch on [lo, hi]: its
+/// Bernstein coefficients there all share one sign, by a margin beyond round-off. p lies in
+/// their convex hull, so the search would find nothing; most family polynomials are root-free
+/// on their domains, and this test costs a fraction of the search.
+fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
+    let w = hi - lo;
+    if !(w > 0.0) || n > MAX_DEGREE + 1 {
+        return false;
+    }
+    // q(u) = p(lo + w·u): Taylor shift by lo (repeated synthetic division), then scale by wⁱ.
+    let mut q = *c;
+    for i in 0..n {
+        for k in (i..n - 1).rev() {
+            q[k] += lo * q[k + 1];
+        }
+    }
+    let mut s = 1.0;
+    for qi in q.iter_mut().take(n) {
+        *qi *= s;
+        s *= w;
+    }
+    let r = lo.abs().max(hi.abs());
+    let (mut m, mut ri) = (0.0, 1.0);
+    for &ci in c.iter().take(n) {
+        m += ci.abs() * ri;
+        ri *= r;
+    }
+    let margin = ROOT_FREE_MARGIN * f64::EPSILON * m;
+    // Bernstein coefficients of degree d = n − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
+    let d = n - 1;
+    let binom = |a: usize, b: usize| -> f64 {
+        let mut x = 1.0;
+        for t in 0..b {
+            x = x * (a - t) as f64 / (t + 1) as f64;
+        }
+        x
+    };
+    let mut sign = 0.0;
+    for k in 0..=d {
+        let mut b = 0.0;
+        for (i, &qi) in q.iter().enumerate().take(k + 1) {
+            b += binom(k, i) / binom(d, i) * qi;
+        }
+        if !(b.abs() > margin) {
+            return false;
+        }
+        if sign == 0.0 {
+            sign = b.signum();
+        } else if b.signum() != sign {
+            return false;
+        }
+    }
+    true
+}
+
 /// Roots of the polynomial `c` (coefficients ascending, degree ≤ [`MAX_DEGREE`]) on [lo, hi],
 /// ascending, into `out`; returns how many. `None` when the polynomial vanishes identically.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
     if !(lo <= hi) || c.iter().any(|x| !x.is_finite()) {
         return Some(0);
     }
+    let mut p = [0.0; MAX_DEGREE + 1];
+    p[..c.len()].copy_from_slice(c);
+    roots_fixed(&p, lo, hi, out)
+}
+
+fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
     let mut n = c.len();
     while n > 0 && c[n - 1] == 0.0 {
         n -= 1;
     }
-    let c = &c[..n];
     match n {
         0 => return None,
         1 => return Some(0),
@@ -98,10 +191,12 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) 
         }
         _ => {}
     }
-    let (d, nd) = derivative(c);
-    let d = &d[..nd];
+    if root_free(c, n, lo, hi) {
+        return Some(0);
+    }
+    let d = derivative(c);
     let mut crit = [0.0; MAX_ROOTS];
-    let nc = roots_in(d, lo, hi, &mut crit).unwrap_or(0);
+    let nc = roots_fixed(&d, lo, hi, &mut crit).unwrap_or(0);
     let mut pts = [0.0; MAX_ROOTS + 2];
     pts[0] = lo;
     pts[1..=nc].copy_from_slice(&crit[..nc]);
@@ -114,19 +209,25 @@ pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) 
             k += 1;
         }
     };
-    for (i, w) in pts.windows(2).enumerate() {
-        let (a, b) = (w[0], w[1]);
-        let (pa, ea) = eval(c, a);
-        let (pb, _) = eval(c, b);
+    // Each point's value is needed by both windows beside it: evaluate once.
+    let (mut pa, mut ea) = eval(c, n, pts[0]);
+    for i in 0..pts.len() - 1 {
+        let (a, b) = (pts[i], pts[i + 1]);
+        let (pb, eb) = eval(c, n, b);
         // A critical point (not the interval ends) with |p| within its error: a double root.
         if pa == 0.0 || (i > 0 && pa.abs() <= TOUCH_ERR * ea) {
             push(a, out);
         } else if pb != 0.0 && (pa < 0.0) != (pb < 0.0) {
-            push(bracketed(c, d, a, pa, b, pb), out);
+            let x = match quadratic_root(c, n, a, b) {
+                Some(x) => x,
+                None => bracketed(c, n, &d, a, pa, b, pb),
+            };
+            push(x, out);
         }
+        (pa, ea) = (pb, eb);
     }
-    let (ph, _) = eval(c, hi);
-    if ph == 0.0 {
+    // p(hi), the last value evaluated.
+    if pa == 0.0 {
         push(hi, out);
     }
     Some(k)
@@ -268,6 +369,42 @@ mod tests {
         let r = roots(&[a * b, -(a + b), 1.0], 0.0, 1.0);
         assert_eq!(r.len(), 2, "{r:?}");
         assert!((r[0] - a).abs() < 1e-9 && (r[1] - b).abs() < 1e-9);
+    }
+
+    #[test]
+    fn root_free_test_agrees_with_the_search() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let mut proved = 0;
+        for _ in 0..20000 {
+            let n = rng.random_range(3..=5);
+            let mut c = [0.0; MAX_DEGREE + 1];
+            for x in c.iter_mut().take(n) {
+                *x = rng.random_range(-2.0..2.0);
+            }
+            let lo = rng.random_range(-3.0..1.0);
+            let hi = lo + rng.random_range(0.0..3.0);
+            if root_free(&c, n, lo, hi) {
+                proved += 1;
+                // No sign change and no zero on a fine grid.
+                let (p0, _) = eval(&c, n, lo);
+                for i in 0..=1000 {
+                    let x = lo + (hi - lo) * (i as f64 / 1000.0);
+                    let (px, _) = eval(&c, n, x);
+                    assert!(
+                        px != 0.0 && (px < 0.0) == (p0 < 0.0),
+                        "{c:?} on [{lo}, {hi}]"
+                    );
+                }
+            }
+        }
+        // The test must prove something, or it saves nothing.
+        assert!(proved > 2000, "{proved}");
+        // A root inside is never excluded: (x − 0.5)(x + 0.5) on [0, 1], a double root at 0.3.
+        assert!(!root_free(&[-0.25, 0.0, 1.0, 0.0, 0.0], 3, 0.0, 1.0));
+        assert!(!root_free(&[0.09, -0.6, 1.0, 0.0, 0.0], 3, 0.0, 1.0));
+        // 1 + x² on [0, 2] has none (Bernstein coefficients 1, 1, 5).
+        assert!(root_free(&[1.0, 0.0, 1.0, 0.0, 0.0], 3, 0.0, 2.0));
     }
 
     #[test]

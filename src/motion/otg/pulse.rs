@@ -25,7 +25,7 @@ impl Pulse {
         self.r1 + self.hold + self.r2
     }
 
-    pub(crate) fn push_into(&self, ph: &mut Phases) -> bool {
+    pub(crate) fn push_into<const N: usize>(&self, ph: &mut Phases<N>) -> bool {
         ph.push(self.r1, self.j1) && ph.push(self.hold, 0.0) && ph.push(self.r2, -self.j1)
     }
 
@@ -79,6 +79,26 @@ fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Opt
     })
 }
 
+/// Pulse shape `k` (0 = up, 1 = down) alone: entry `k` of [`pulse_shapes`].
+#[allow(clippy::too_many_arguments)]
+#[inline]
+pub(crate) fn pulse_shape(
+    k: usize,
+    v0: f64,
+    a0: f64,
+    vf: f64,
+    af: f64,
+    a_max: f64,
+    a_min: f64,
+    j: f64,
+) -> Option<Pulse> {
+    if k == 0 {
+        shaped(1.0, v0, a0, vf, af, a_max, j)
+    } else {
+        shaped(-1.0, v0, a0, vf, af, a_min, j)
+    }
+}
+
 /// Both pulse shapes from (v0, a0) to (vf, af): `[up, down]`, each `None` when it does not fit.
 pub(crate) fn pulse_shapes(
     v0: f64,
@@ -121,7 +141,7 @@ mod tests {
 
     fn check(v0: f64, a0: f64, vf: f64, af: f64) -> f64 {
         let p = pulse(v0, a0, vf, af, 1.0, -1.0, 1.0).expect("pulse exists");
-        let mut ph = Phases::new();
+        let mut ph: Phases = Phases::new();
         assert!(p.push_into(&mut ph));
         let e = ph.end_state(State1 {
             p: 0.0,
