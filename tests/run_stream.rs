@@ -106,6 +106,8 @@ enum Expect {
         line: u32,
         from: Frame,
         points: Vec<pendant::motion::spline::SplinePoint>,
+        /// Each segment's programmed path speed [m/s].
+        speeds: Vec<f64>,
         tool: Frame,
     },
 }
@@ -313,10 +315,12 @@ fn replay(
                     })
                     .collect();
                 let to = points.last().unwrap().target;
+                let speeds = b.segments.iter().map(|c| c.vel.cp).collect();
                 expects.push(Expect::Spline {
                     line: b.line,
                     from: pose,
                     points,
+                    speeds,
                     tool,
                 });
                 env.now = report
@@ -1674,5 +1678,45 @@ fn spline_setpoints_lie_on_the_curve_through_every_point() {
         }
     }
     assert!(rows > 1000, "only {rows} spline rows checked");
+    f.assert_none();
+}
+
+/// Inside a SPLINE block every segment keeps its own programmed speed: no row is faster than the
+/// speed of the segment it carries the line of, and the long segments of `glue_spline` reach it.
+#[test]
+fn spline_segments_keep_their_own_speeds() {
+    let mut f = Failures::default();
+    let mut reached = 0;
+    for d in runs() {
+        for (mi, e) in d.expects.iter().enumerate() {
+            let Expect::Spline { points, speeds, .. } = e else {
+                continue;
+            };
+            let m = &d.report.motions[mi];
+            let v_max = d.robot.cartesian.max_tcp_velocity;
+            for (p, v) in points.iter().zip(speeds) {
+                let v = v.min(v_max);
+                let top = d
+                    .sps
+                    .iter()
+                    .filter(|sp| {
+                        let t = d.cycle.time(sp.k);
+                        m.start <= t && t < m.end && sp.line == p.line
+                    })
+                    .map(|sp| sp.v)
+                    .fold(0.0, f64::max);
+                f.check(top <= v * (1.0 + CRUISE_REL), || {
+                    format!("{} line {}: {top} m/s above its {v} m/s", d.label, p.line)
+                });
+                if (top - v).abs() <= v * CRUISE_REL {
+                    reached += 1;
+                }
+            }
+        }
+    }
+    assert!(
+        reached > 20,
+        "only {reached} spline segments reached their speed"
+    );
     f.assert_none();
 }

@@ -160,6 +160,10 @@ enum CartPath {
     Spline(SplinePath),
 }
 
+/// Shares of the lower speed at which a SPLINE block passes from one segment speed to the
+/// next, tried in turn (the last is a stop there) [1].
+const JUNCTION_SHARES: [f64; 4] = [1.0, 0.5, 0.25, 0.0];
+
 /// Samples of a SPLINE block searched for its largest orientation rate.
 const SPLINE_ORI_PROBES: usize = 256;
 
@@ -270,7 +274,11 @@ impl Pieces<'_> {
 #[derive(Debug)]
 struct CartBody {
     path: CartPath,
+    /// The speeds for blends and stops (a SPLINE block: the lowest of its segments').
     speeds: CartSpeeds,
+    /// A SPLINE block's speeds by stretch: (end of the stretch [m], its speeds), ascending;
+    /// empty for a LIN/CIRC.
+    runs: Vec<(f64, CartSpeeds)>,
     mode: OriMode,
     from_s: f64,
     v_in: f64,
@@ -643,22 +651,35 @@ impl<'r> Runner<'r> {
         let path = SplinePath::new(&start, &points)
             .map_err(|e| reject(b.line, 1, "E0516", format!("SPLINE block: {e}")))?;
         let cart = self.robot.cartesian;
-        let min_of =
-            |f: &dyn Fn(&MotionCmd) -> f64| b.segments.iter().map(f).fold(f64::INFINITY, f64::min);
-        let mut v = min_of(&|c| c.vel.cp).min(cart.max_tcp_velocity);
-        let a = min_of(&|c| c.acc.cp).min(cart.max_tcp_acceleration);
-        let ori = min_of(&|c| c.vel.ori1).min(cart.max_ori_velocity);
-        // Orientation speed: the largest turn rate per metre along the block.
+        // Each segment's own speeds ($VEL.CP or its inline v, $ACC.CP), held to the
+        // orientation speed by the segment's largest turn rate per metre.
         let g: &dyn Geometry = &path;
-        let w_max = (0..=SPLINE_ORI_PROBES)
-            .map(|i| {
-                g.angular_rate_at(g.length() * i as f64 / SPLINE_ORI_PROBES as f64)
-                    .norm()
-            })
-            .fold(0.0, f64::max);
-        if w_max > 0.0 {
-            v = v.min(ori / w_max);
+        let params = path.point_params().to_vec();
+        let mut runs: Vec<(f64, CartSpeeds)> = Vec::new();
+        for (i, c) in b.segments.iter().enumerate() {
+            let (s0, s1) = (params[i], params[i + 1]);
+            let w_max = (0..=SPLINE_ORI_PROBES)
+                .map(|k| {
+                    g.angular_rate_at(s0 + (s1 - s0) * k as f64 / SPLINE_ORI_PROBES as f64)
+                        .norm()
+                })
+                .fold(0.0, f64::max);
+            let mut v = c.vel.cp.min(cart.max_tcp_velocity);
+            if w_max > 0.0 {
+                v = v.min(c.vel.ori1.min(cart.max_ori_velocity) / w_max);
+            }
+            let sp = CartSpeeds {
+                v,
+                a: c.acc.cp.min(cart.max_tcp_acceleration),
+                j: cart.max_tcp_jerk,
+            };
+            match runs.last_mut() {
+                Some(last) if last.1 == sp => last.0 = s1,
+                _ => runs.push((s1, sp)),
+            }
         }
+        let v = runs.iter().map(|r| r.1.v).fold(f64::INFINITY, f64::min);
+        let a = runs.iter().map(|r| r.1.a).fold(f64::INFINITY, f64::min);
         let q1 = end_joints(
             self.robot,
             tool,
@@ -675,6 +696,7 @@ impl<'r> Runner<'r> {
                 j: cart.max_tcp_jerk,
             },
             mode: OriMode::Cartesian,
+            runs,
             from_s: 0.0,
             v_in: 0.0,
             q_from: q0.clone(),
@@ -832,6 +854,7 @@ impl<'r> Runner<'r> {
             path: CartPath::Prog(path),
             speeds: CartSpeeds { v, a, j },
             mode,
+            runs: Vec::new(),
             from_s: 0.0,
             v_in: 0.0,
             q_from: q0.to_vec(),
@@ -860,13 +883,56 @@ impl<'r> Runner<'r> {
         v_out: f64,
         strict: bool,
     ) -> Result<(Pieces<'r>, Option<Slowdown>), CartError> {
-        let mut marks = vec![(c.from_s, c.v_in)];
-        for st in c.path.stops() {
-            if st > c.from_s + SPLINE_STOP_GAP && st < to_s - SPLINE_STOP_GAP {
-                marks.push((st, 0.0));
+        let inside = |x: f64| x > c.from_s + SPLINE_STOP_GAP && x < to_s - SPLINE_STOP_GAP;
+        let speeds_at = |x: f64| {
+            c.runs
+                .iter()
+                .find(|(end, _)| x <= *end)
+                .map_or(c.speeds, |r| r.1)
+        };
+        let mut result = Err(CartError::Boundary {
+            v_in: c.v_in,
+            v_out,
+        });
+        // Where a SPLINE block changes speed between segments the path passes at the lower
+        // of the two; when a part is too short for that, lower it in steps, down to a stop.
+        for factor in JUNCTION_SHARES {
+            let mut marks = vec![(c.from_s, c.v_in)];
+            let mut inner: Vec<(f64, f64)> = c
+                .path
+                .stops()
+                .into_iter()
+                .filter(|x| inside(*x))
+                .map(|x| (x, 0.0))
+                .collect();
+            for w in c.runs.windows(2) {
+                let (end, (a, b)) = (w[0].0, (w[0].1.v, w[1].1.v));
+                if inside(end) && !inner.iter().any(|m| (m.0 - end).abs() <= SPLINE_STOP_GAP) {
+                    inner.push((end, a.min(b) * factor));
+                }
+            }
+            let junctions = !inner.is_empty();
+            inner.sort_by(|x, y| x.0.total_cmp(&y.0));
+            marks.extend(inner);
+            marks.push((to_s, v_out));
+            result = self.plan_marks(p, c, &marks, &speeds_at, strict);
+            match &result {
+                Err(CartError::Boundary { .. }) if junctions && c.runs.len() > 1 => {}
+                _ => break,
             }
         }
-        marks.push((to_s, v_out));
+        result
+    }
+
+    /// Plans one segment between each pair of marks (s, speed there).
+    fn plan_marks(
+        &self,
+        p: &Pending,
+        c: &CartBody,
+        marks: &[(f64, f64)],
+        speeds_at: &dyn Fn(f64) -> CartSpeeds,
+        strict: bool,
+    ) -> Result<(Pieces<'r>, Option<Slowdown>), CartError> {
         let mut segs: Vec<CartSegment<'r>> = Vec::new();
         let mut slowdown = None;
         let mut t0 = self.timeline.now();
@@ -884,7 +950,7 @@ impl<'r> Runner<'r> {
                     kind: p.kind,
                     path: c.path.window(s0, s1),
                     q_start: &q_start,
-                    speeds: c.speeds,
+                    speeds: speeds_at(0.5 * (s0 + s1)),
                     profile: self.opts.profile,
                     t0,
                     cycle: self.opts.cycle,

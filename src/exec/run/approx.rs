@@ -205,7 +205,12 @@ impl<'r> Runner<'r> {
             curve_cap = curve_cap.min(ori / w_max);
         }
         let cap_in = pc.speeds.v.min(window_caps.cruise).min(curve_cap) * JUNCTION_MARGIN;
-        let cap_out = nc.speeds.v.min(self.caps_of(&next, nc)?.cruise).min(curve_cap) * JUNCTION_MARGIN;
+        let cap_out = nc
+            .speeds
+            .v
+            .min(self.caps_of(&next, nc)?.cruise)
+            .min(curve_cap)
+            * JUNCTION_MARGIN;
         let rest_after = nc.path.length() - b.exit().s;
         let mut found = None;
         for (vi, vo) in speed_pairs(cap_in, cap_out, pc.v_in) {
@@ -428,6 +433,7 @@ impl<'r> Runner<'r> {
                     let tail = CartBody {
                         path: c.path.clone(),
                         speeds: c.speeds,
+                        runs: c.runs.clone(),
                         mode: c.mode,
                         from_s: s_b,
                         v_in: v,
@@ -575,6 +581,7 @@ impl<'r> Runner<'r> {
         let tail = CartBody {
             path: c.path.clone(),
             speeds: c.speeds,
+            runs: c.runs.clone(),
             mode: c.mode,
             from_s: s,
             v_in: v,
