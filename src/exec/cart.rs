@@ -49,6 +49,8 @@ const VERIFY_ABOVE: f64 = 0.5;
 const SLOWDOWN_REL: f64 = 1e-9;
 /// A piece of a piecewise path profile may not run backwards by more than this [m/s or rad/s].
 const PIECE_V_EPS: f64 = 1e-9;
+/// Entry and exit speeds this close count as equal across a part of zero length [1].
+const SAME_SPEED_REL: f64 = 1e-12;
 /// Samples of a profile searched for a negative speed.
 const BACKWARD_PROBES: usize = 256;
 /// Samples of the profile used to find the highest speed it reaches.
@@ -142,7 +144,9 @@ impl PathProfile {
     ) -> Result<Option<Self>, String> {
         let (v_in, v_out) = ends;
         if length <= 0.0 {
-            return Ok(Some(PathProfile::Still));
+            // Nothing to cross: only a speed that stays the same passes through.
+            let same = (v_in - v_out).abs() <= SAME_SPEED_REL * v_in.abs().max(v_out.abs());
+            return Ok(same.then_some(PathProfile::Still));
         }
         let v = v.max(v_in).max(v_out);
         let classic = match kind {
@@ -955,6 +959,10 @@ impl<'r> CartSegment<'r> {
         let dur = self.profile.duration();
         let mut worst: Option<(f64, usize, &'static str, f64)> = None;
         let mut k = cycle.first_index_at_or_after(t0);
+        let h = cycle.seconds();
+        // The velocity change between neighbouring setpoints is an acceleration too: where qdd
+        // peaks between two cycles, the stream implies more than the samples show.
+        let mut prev_qd: Option<Vec<f64>> = None;
         loop {
             let t = cycle.time(k) - t0;
             if t > dur {
@@ -965,15 +973,21 @@ impl<'r> CartSegment<'r> {
                 let s = self.profile.state_at(t).p;
                 for j in 0..n {
                     let lim = self.robot.limits[j];
+                    let implied = prev_qd.as_ref().map_or(0.0, |p| (sp.qd[j] - p[j]) / h);
                     for (val, cap, name) in [
                         (sp.qd[j], lim.max_velocity, "velocity"),
                         (sp.qdd[j], lim.max_acceleration, "acceleration"),
+                        (implied, lim.max_acceleration, "acceleration"),
                     ] {
                         let r = val.abs() / cap;
                         if r > 1.0 && worst.is_none_or(|w| r > w.0) {
                             worst = Some((r, j, name, s));
                         }
                     }
+                }
+                match &mut prev_qd {
+                    Some(p) => p.copy_from_slice(&sp.qd),
+                    None => prev_qd = Some(sp.qd.clone()),
                 }
             }
             k += 1;

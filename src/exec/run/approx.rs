@@ -31,9 +31,15 @@ const JUNCTION_MARGIN: f64 = 0.97;
 /// each step shrinks their difference [1].
 const PAIR_STEPS: usize = 8;
 const PAIR_SHRINK: f64 = 0.5;
-/// A joint-space blend is kept unless it would be longer than stopping by more than this
-/// share (round-off) [1].
+/// A blend is kept only when it is faster than stopping by more than this share (round-off)
+/// [1].
 const NO_GAIN_REL: f64 = 1e-9;
+/// A Cartesian blend slower than stopping is tried again with its zone times this [1] …
+const ZONE_SHRINK: f64 = 0.5;
+/// … up to this many zones in all.
+const ZONE_TRIES: i32 = 4;
+/// A part of a motion shorter than this between two blends has no length [m].
+const SPLINE_GAP: f64 = 1e-9;
 /// Each retry lowers the blend speed by this factor [1].
 const SPEED_STEP: f64 = 0.8;
 /// Blend speeds tried before the corner becomes an exact stop.
@@ -53,6 +59,8 @@ enum Outcome {
     Blended(Box<Pending>),
     /// No blend, and why: both motions back, the incoming one still to run to its end.
     Not(Box<Pending>, Box<Pending>, String),
+    /// The blend would be slower than stopping (blended and exact-stop durations [s]).
+    Slower(Box<Pending>, Box<Pending>, f64, f64),
 }
 
 impl<'r> Runner<'r> {
@@ -89,13 +97,35 @@ impl<'r> Runner<'r> {
         } else {
             match (&prev.body, &next.body) {
                 (Body::Cart(_), Body::Cart(_)) if approx.kind != ApproxKind::Cptp => {
-                    self.cart_blend(prev, next, sink)?
+                    // A smaller zone when the blend would be slower than stopping.
+                    let (mut prev, mut next, mut shrunk) = (prev, next, 0);
+                    loop {
+                        match self.cart_blend(prev, next, shrunk, sink)? {
+                            Outcome::Slower(p, n, blended, exact) => {
+                                if shrunk + 1 >= ZONE_TRIES {
+                                    break Outcome::Not(
+                                        p,
+                                        n,
+                                        format!(
+                                            "a blend would not be faster than stopping ({} s against {} s, even with the zone reduced to {} of it)",
+                                            fmt_round(blended),
+                                            fmt_round(exact),
+                                            fmt_round(ZONE_SHRINK.powi(shrunk))
+                                        ),
+                                    );
+                                }
+                                (prev, next, shrunk) = (*p, *n, shrunk + 1);
+                            }
+                            other => break other,
+                        }
+                    }
                 }
                 _ => self.joint_blend(prev, next, sink)?,
             }
         };
         match outcome {
             Outcome::Blended(next) => Ok(*next),
+            Outcome::Slower(..) => unreachable!("a slower blend is retried or refused above"),
             Outcome::Not(mut prev, next, why) => {
                 let text = format!(
                     "{} approximation did not happen: {why}; the motion ends in an exact stop",
@@ -135,12 +165,13 @@ impl<'r> Runner<'r> {
         &mut self,
         mut prev: Pending,
         mut next: Pending,
+        shrunk: i32,
         sink: &mut dyn SetpointSink,
     ) -> Result<Outcome, RunError> {
         let (Body::Cart(pc), Body::Cart(nc)) = (&prev.body, &next.body) else {
             unreachable!("cart_blend takes two Cartesian motions")
         };
-        let r = Self::zone_radius(&prev, pc);
+        let r = Self::zone_radius(&prev, pc) * ZONE_SHRINK.powi(shrunk);
         let outcome = match (&pc.path, &nc.path) {
             (CartPath::Prog(a), CartPath::Prog(b)) => blend_corner(a, b, r),
             (a, b) => blend_paths_within(a.geom(), a.reach(true), b.geom(), b.reach(false), r),
@@ -213,12 +244,23 @@ impl<'r> Runner<'r> {
             * JUNCTION_MARGIN;
         let rest_after = nc.path.length() - b.exit().s;
         let mut found = None;
-        for (vi, vo) in speed_pairs(cap_in, cap_out, pc.v_in) {
-            if !can_stop(self.opts.profile, rest_after, vo, nc.speeds)
-                || !self.tail_ok(&next, nc, b.exit().s, vo, &blend_caps.end_joints)
-            {
+        // With nothing left of the incoming motion between its blends, the blend starts at
+        // the speed the one before ended with.
+        let pairs: Vec<(f64, f64)> = if b.entry().s - pc.from_s <= SPLINE_GAP && pc.v_in > 0.0 {
+            speed_candidates(cap_out.max(pc.v_in), 0.0)
+                .map(|vo| (pc.v_in, vo))
+                .collect()
+        } else {
+            speed_pairs(cap_in, cap_out, pc.v_in).collect()
+        };
+        for (vi, vo) in pairs {
+            if !can_stop(self.opts.profile, rest_after, vo, nc.speeds) {
                 continue;
             }
+            let Some(tail) = self.tail_time(&next, nc, b.exit().s, vo, &blend_caps.end_joints)
+            else {
+                continue;
+            };
             let (seg, slow) = match self.plan_cart_piece(&prev, pc, b.entry().s, vi, true) {
                 Ok(piece) => piece,
                 Err(CartError::Boundary { .. }) => continue,
@@ -249,7 +291,7 @@ impl<'r> Runner<'r> {
             );
             match planned {
                 Ok((bseg, _)) => {
-                    found = Some((vo, seg, slow, bseg));
+                    found = Some((vo, seg, slow, bseg, tail));
                     break;
                 }
                 Err(CartError::Boundary { .. }) => {}
@@ -263,7 +305,7 @@ impl<'r> Runner<'r> {
             }
             let _ = seg.end_joints();
         }
-        let Some((v, mut seg, slow, mut bseg)) = found else {
+        let Some((v, mut seg, slow, mut bseg, tail)) = found else {
             let why = format!(
                 "the motion is too short to change its speed for this corner (entered at {} mm/s, the corner allows {} mm/s) or the next one too short to stop after it",
                 fmt_round(pc.v_in * 1e3),
@@ -271,9 +313,27 @@ impl<'r> Runner<'r> {
             );
             return Ok(not(prev, next, why));
         };
+        // Never slower than stopping: both motions with the blend against both with an exact
+        // stop at the corner (the caller then tries a smaller zone).
+        let blended = seg.duration() + crate::exec::timeline::Segment::duration(&bseg) + tail;
+        let exact = self.exact_duration(&prev, pc)? + self.exact_duration(&next, nc)?;
+        if blended >= exact * (1.0 - NO_GAIN_REL) {
+            return Ok(Outcome::Slower(
+                Box::new(prev),
+                Box::new(next),
+                blended,
+                exact,
+            ));
+        }
         self.slowdown(&mut prev, slow);
         let zone = b.zone();
-        if zone.is_reduced() {
+        if shrunk > 0 {
+            prev.notes.push(format!(
+                "zone reduced from {} mm to {} mm: a larger blend would not be faster than stopping",
+                mm(zone.requested / ZONE_SHRINK.powi(shrunk)),
+                mm(zone.effective)
+            ));
+        } else if zone.is_reduced() {
             prev.notes.push(format!(
                 "zone reduced from {} mm to {} mm: {}",
                 mm(zone.requested),
@@ -503,12 +563,12 @@ impl<'r> Runner<'r> {
                 ));
             }
         };
-        if blended + traj.duration() > exact * (1.0 + NO_GAIN_REL) {
+        if blended + traj.duration() >= exact * (1.0 - NO_GAIN_REL) {
             return Ok(not(
                 prev,
                 next,
                 format!(
-                    "a joint-space blend would take longer than stopping ({} s against {} s: the joints' jerk limits bind)",
+                    "a joint-space blend would not be faster than stopping ({} s against {} s: the joints' jerk limits bind)",
                     fmt_round(blended + traj.duration()),
                     fmt_round(exact)
                 ),
@@ -575,9 +635,9 @@ impl<'r> Runner<'r> {
             .map_err(|e| reject(p.m.line, p.m.col, "E0515", e.to_string()))
     }
 
-    /// Whether the outgoing motion, entered at `s` with speed `v` and joints `q`, can run to
-    /// a stop at its end within the joint limits (a trial plan).
-    fn tail_ok(&self, next: &Pending, c: &CartBody, s: f64, v: f64, q: &[f64]) -> bool {
+    /// How long the outgoing motion takes, entered at `s` with speed `v` and joints `q`, to a
+    /// stop at its end within the joint limits (a trial plan); None when it cannot.
+    fn tail_time(&self, next: &Pending, c: &CartBody, s: f64, v: f64, q: &[f64]) -> Option<f64> {
         let tail = CartBody {
             path: c.path.clone(),
             speeds: c.speeds,
@@ -588,7 +648,8 @@ impl<'r> Runner<'r> {
             q_from: q.to_vec(),
         };
         self.plan_cart_piece(next, &tail, c.path.length(), 0.0, true)
-            .is_ok()
+            .ok()
+            .map(|(seg, _)| seg.duration())
     }
 
     fn blend_entry(
