@@ -3,7 +3,7 @@
 
 use super::brake::{Brake, brake};
 use super::fixed::fit;
-use super::min_time::{Candidates, candidates, candidates_dense};
+use super::min_time::{Candidates, candidates_dense, candidates_into};
 use super::problem::{Limits1, Problem};
 use super::profile::{Direction, Main, Phases, Profile, Reached, Shape};
 
@@ -47,20 +47,33 @@ struct Way {
 }
 
 impl Way {
-    /// The extremal profiles after brake `ph` ending in `from` (none when `cands.n` is 0).
-    fn new(ph: Brake, from: State1, target: State1, lim: Limits1) -> Way {
+    /// An empty way (no brake, no candidates), to be filled in place by [`Way::fill`].
+    fn blank(target: State1, lim: Limits1) -> Way {
+        Way {
+            brake: Brake::new(),
+            brake_t: 0.0,
+            q: Problem {
+                start: target,
+                target,
+                lim,
+            },
+            cands: Candidates::new(),
+        }
+    }
+
+    /// The extremal profiles after brake `ph` ending in `from` (none when `cands.n` is 0),
+    /// written where the way is kept (a way is 1.7 kB; returning it by value copied it).
+    fn fill(&mut self, ph: Brake, from: State1, target: State1, lim: Limits1) {
         let q = Problem {
             start: from,
             target,
             lim,
         };
-        let mut way = Way {
-            brake: ph,
-            brake_t: ph.duration(),
-            q,
-            cands: candidates(&q),
-        };
-        let cands = &mut way.cands;
+        self.brake = ph;
+        self.brake_t = ph.duration();
+        self.q = q;
+        candidates_into(&mut self.cands, &q);
+        let cands = &mut self.cands;
         let at_target = from.p == target.p && from.v == target.v && from.a == target.a;
         if at_target && (cands.n == 0 || cands.items[0].duration > 0.0) {
             let cap = cands.items.len();
@@ -73,7 +86,6 @@ impl Way {
             };
             cands.n = (cands.n + 1).min(cap);
         }
-        way
     }
 
     /// The minimum duration, brake included [s].
@@ -86,34 +98,51 @@ impl DofPlan {
     /// Analyses one DoF; `None` when no profile reaches the target (e.g. a target state that
     /// could only be reached by leaving the limits).
     pub(crate) fn new(start: State1, target: State1, lim: Limits1) -> Option<DofPlan> {
+        let mut plan = DofPlan::blank(target, lim);
+        plan.fill(start, target, lim).then_some(plan)
+    }
+
+    /// A plan with no candidates, to be filled in place by [`DofPlan::fill`].
+    pub(crate) fn blank(target: State1, lim: Limits1) -> DofPlan {
+        DofPlan {
+            start: target,
+            target,
+            way: Way::blank(target, lim),
+            t_min: 0.0,
+            alt: None,
+        }
+    }
+
+    /// [`DofPlan::new`] written into `self` (a plan is a few kB, and its copies were a tenth of
+    /// the time); false when no profile reaches the target.
+    pub(crate) fn fill(&mut self, start: State1, target: State1, lim: Limits1) -> bool {
         let start = State1 { j: 0.0, ..start };
         let target = State1 { j: 0.0, ..target };
         let (options, n_options) = brake(start, &lim);
-        // Built in place: a plan is a few kB, and copies of it were a fifth of the time.
-        let mut plan = DofPlan {
-            start,
-            target,
-            way: Way::new(options[0].0, options[0].1, target, lim),
-            t_min: 0.0,
-            alt: None,
-        };
+        self.start = start;
+        self.target = target;
+        self.t_min = 0.0;
+        self.alt = None;
+        self.way.fill(options[0].0, options[0].1, target, lim);
         if n_options > 1 {
-            let second = Way::new(options[1].0, options[1].1, target, lim);
+            let second = self.alt.insert(Way::blank(target, lim));
+            second.fill(options[1].0, options[1].1, target, lim);
             if second.cands.n > 0 {
-                if plan.way.cands.n == 0 {
-                    plan.way = second;
-                } else if second.total() < plan.way.total() {
-                    plan.alt = Some(std::mem::replace(&mut plan.way, second));
-                } else {
-                    plan.alt = Some(second);
+                if self.way.cands.n == 0 {
+                    std::mem::swap(&mut self.way, second);
+                    self.alt = None;
+                } else if second.total() < self.way.total() {
+                    std::mem::swap(&mut self.way, second);
                 }
+            } else {
+                self.alt = None;
             }
         }
-        if plan.way.cands.n == 0 {
-            return None;
+        if self.way.cands.n == 0 {
+            return false;
         }
-        plan.t_min = plan.way.total();
-        Some(plan)
+        self.t_min = self.way.total();
+        true
     }
 
     /// The minimum duration, brake included [s].

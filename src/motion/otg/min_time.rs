@@ -50,7 +50,7 @@ pub(crate) struct Candidates {
 }
 
 impl Candidates {
-    fn new() -> Self {
+    pub(crate) fn new() -> Self {
         let empty = Candidate {
             phases: Main::new(),
             duration: 0.0,
@@ -666,13 +666,24 @@ fn families(
 
 /// All extremal profiles of `q`, whose start is inside its limits.
 pub(crate) fn candidates(q: &Problem) -> Candidates {
-    let c = candidates_n(q, SAMPLES, true);
-    if c.n > 0 {
-        return c;
+    let mut c = Candidates::new();
+    candidates_into(&mut c, q);
+    c
+}
+
+/// [`candidates`] written into `out` (emptied first): a candidate list is 1.6 kB, and building
+/// it where it is kept saves the copies of returning it.
+pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
+    out.n = 0;
+    families(out, q, q, 1.0, SAMPLES, true);
+    families(out, q, &q.mirrored(), -1.0, SAMPLES, true);
+    if out.n > 0 {
+        return;
     }
     // Nothing found in closed form (a root the polynomials lost to rounding on a domain end):
     // the sampled search decides.
-    candidates_n(q, SAMPLES, false)
+    families(out, q, q, 1.0, SAMPLES, false);
+    families(out, q, &q.mirrored(), -1.0, SAMPLES, false);
 }
 
 /// [`candidates`] by sampling alone (no closed form): the reference the closed form is tested

@@ -79,15 +79,18 @@ fn analyse(dofs: &[DofInput]) -> Result<Vec<DofPlan>, OtgError> {
     }
     let mut plans = Vec::with_capacity(dofs.len());
     for (i, d) in dofs.iter().enumerate() {
-        let plan =
-            DofPlan::new(d.start, d.target, d.limits).ok_or(OtgError::NoProfile { dof: i })?;
+        // Filled where it is kept: a plan is a few kB.
+        plans.push(DofPlan::blank(d.target, d.limits));
+        let plan = &mut plans[i];
+        if !plan.fill(d.start, d.target, d.limits) {
+            return Err(OtgError::NoProfile { dof: i });
+        }
         if plan.min_duration() > MAX_DURATION {
             return Err(OtgError::TooLong {
                 dof: i,
                 duration: plan.min_duration(),
             });
         }
-        plans.push(plan);
     }
     Ok(plans)
 }
