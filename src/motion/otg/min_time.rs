@@ -69,6 +69,22 @@ impl Candidates {
         &self.items[..self.n]
     }
 
+    /// Whether [`Candidates::insert`] would keep a candidate of duration `d` [s]: not when
+    /// it repeats a kept duration, nor when the list is full of shorter ones.
+    fn has_room_for(&self, d: f64) -> bool {
+        let mut pos = self.n;
+        for (i, o) in self.items[..self.n].iter().enumerate() {
+            if (o.duration - d).abs() <= SAME_DURATION_REL * d.max(1.0) {
+                return false;
+            }
+            if o.duration > d {
+                pos = i;
+                break;
+            }
+        }
+        !(self.n == MAX_CANDIDATES && pos == MAX_CANDIDATES)
+    }
+
     fn insert(&mut self, c: Candidate) {
         let d = c.duration;
         let mut pos = self.n;
@@ -296,9 +312,13 @@ fn offer(out: &mut Candidates, orig: &Problem, ph: &Main, sign: f64, reached: Re
     for j in phases.j[..phases.n].iter_mut() {
         *j *= sign;
     }
-    if orig.accepts(&phases, 1.0) {
+    let duration = phases.duration();
+    // The end-to-end check is the costly part, and a profile the list would drop (the same
+    // duration found again, by the other family meeting it on a domain end or by a root on
+    // an end found twice) needs none.
+    if out.has_room_for(duration) && orig.accepts(&phases, 1.0) {
         out.insert(Candidate {
-            duration: phases.duration(),
+            duration,
             phases,
             shape: Shape {
                 direction: if sign > 0.0 {
