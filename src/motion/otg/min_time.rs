@@ -13,7 +13,7 @@
 
 use super::closed;
 use super::poly::{MAX_ROOTS, polish, roots_in};
-use super::problem::Problem;
+use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
 use super::profile::{Direction, Main, Reached, Shape, integrate};
 use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
@@ -695,8 +695,13 @@ pub(crate) fn candidates(q: &Problem) -> Candidates {
 /// it where it is kept saves the copies of returning it.
 pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     out.n = 0;
-    families(out, q, q, 1.0, SAMPLES, true);
-    families(out, q, &q.mirrored(), -1.0, SAMPLES, true);
+    let skip = frame_without_profiles(q);
+    if skip != 1.0 {
+        families(out, q, q, 1.0, SAMPLES, true);
+    }
+    if skip != -1.0 {
+        families(out, q, &q.mirrored(), -1.0, SAMPLES, true);
+    }
     if out.n > 0 {
         return;
     }
@@ -704,6 +709,50 @@ pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     // the sampled search decides.
     families(out, q, q, 1.0, SAMPLES, false);
     families(out, q, &q.mirrored(), -1.0, SAMPLES, false);
+}
+
+/// Multiple of ε·(position scale) allowed for the round-off of an integrated end position,
+/// including the accelerations `settle` zeroes [1].
+const FRAME_ROUNDOFF: f64 = 64.0;
+
+/// The frame (1 = up, −1 = down) whose families provably offer no acceptable profile, or 0.
+///
+/// From rest to rest (v0 = a0 = vf = af = 0) with Δp < 0, an up-frame profile (jerks
+/// +j, 0, −j, 0, +j; or an up pulse, a cruise, a down pulse, the only pulse shapes from and to
+/// rest around a cruise at v_max > 0) has a velocity that rises, then falls: its minimum is at
+/// the start (0) or where the acceleration last crosses zero upwards, at least
+/// v_end − a_end²/(2j) ≥ −ε_v with ε_v from the end-state tolerances. So it ends at
+/// p ≥ −T·ε_v, while acceptance needs p ≤ Δp + tol_p. Its duration T is bounded by the limits
+/// alone: three ramps of at most (a_max − a_min)/j, a hold at a_max (the velocity rises from
+/// ≥ 0 and stays ≤ v_max) of at most v_max/a_max, and one at a_min of at most
+/// (v_max − v_min)/|a_min|. When |Δp| exceeds twice the sum of these bounds plus the
+/// round-off, the up frame finds nothing (the down frame, mirrored, likewise for Δp > 0) and
+/// its search is skipped: half the work of a rest-to-rest DoF, with identical results.
+fn frame_without_profiles(q: &Problem) -> f64 {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    if !(s.v == 0.0 && s.a == 0.0 && f.v == 0.0 && f.a == 0.0) {
+        return 0.0;
+    }
+    let dp = f.p - s.p;
+    let (v_band, a_band) = (l.v_max - l.v_min, l.a_max - l.a_min);
+    let tol_v = LIMIT_REL_TOL * v_band;
+    let t_bound =
+        3.0 * a_band / l.j_max + (v_band + 2.0 * tol_v) * (1.0 / l.a_max + 1.0 / (-l.a_min));
+    let tol_a_end = END_REL_TOL * a_band.max(1.0);
+    let eps_v = END_REL_TOL * v_band.max(1.0) + tol_a_end * tol_a_end / (2.0 * l.j_max);
+    let tol_p = END_REL_TOL * dp.abs().max(1.0);
+    let roundoff = FRAME_ROUNDOFF
+        * f64::EPSILON
+        * (s.p.abs() + f.p.abs() + t_bound * (v_band + a_band * t_bound));
+    let bound = 2.0 * (tol_p + t_bound * eps_v + roundoff);
+    // NaN-safe: a non-finite bound skips nothing.
+    if dp < -bound {
+        1.0
+    } else if dp > bound {
+        -1.0
+    } else {
+        0.0
+    }
 }
 
 /// [`candidates`] by sampling alone (no closed form): the reference the closed form is tested
@@ -843,5 +892,49 @@ mod tests {
             }
         }
         assert_eq!(bad, 0);
+    }
+
+    #[test]
+    fn the_skipped_frame_of_a_rest_to_rest_move_has_no_profile() {
+        // `frame_without_profiles` skips a frame only when it is proved empty: search it anyway,
+        // closed form and sampled (normal and dense grids), and expect nothing accepted.
+        use rand::{RngExt, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut skipped = 0;
+        for case in 0..4000 {
+            // Wide scales, and distances down to the bound, where the proof is tightest.
+            let scale = 10f64.powi(rng.random_range(-3..4));
+            let lim = Limits1 {
+                v_max: scale * rng.random_range(0.01..50.0),
+                v_min: -scale * rng.random_range(0.01..50.0),
+                a_max: scale * rng.random_range(0.01..50.0),
+                a_min: -scale * rng.random_range(0.01..50.0),
+                j_max: scale * rng.random_range(0.01..200.0),
+            };
+            let p0 = rng.random_range(-1e3..1e3);
+            let dp = match case % 3 {
+                0 => scale * rng.random_range(-10.0..10.0),
+                1 => rng.random_range(-1e-6..1e-6),
+                _ => 10f64.powi(rng.random_range(-9..6)) * rng.random_range(-1.0..1.0),
+            };
+            let q = Problem {
+                start: rest(p0),
+                target: rest(p0 + dp),
+                lim,
+            };
+            let sign = frame_without_profiles(&q);
+            if sign == 0.0 {
+                continue;
+            }
+            skipped += 1;
+            let frame = if sign > 0.0 { q } else { q.mirrored() };
+            for (samples, closed) in [(SAMPLES, true), (SAMPLES, false), (DENSE_SAMPLES, false)] {
+                let mut out = Candidates::new();
+                families(&mut out, &q, &frame, sign, samples, closed);
+                assert_eq!(out.n, 0, "case {case}: {:?} in {q:?}", out.as_slice()[0]);
+            }
+        }
+        assert!(skipped > 2000, "only {skipped} cases skipped a frame");
     }
 }
