@@ -1163,7 +1163,7 @@ impl<'r> CartSegment<'r> {
         let (sd, sdd) = (st.v, st.a);
         let t1 = self.path.tangent_at(s);
         let t2 = self.path.second_derivative_at(s);
-        let w1 = self.path.angular_rate_at(s);
+        let w1 = self.path.angular_rate_with(s, &pose.rotation);
         let w2 = self.path.angular_acceleration_at(s).unwrap_or_else(|| {
             // No closed form: a central difference of the angular rate, one-sided at the ends.
             let (len, hw) = (self.path.length(), self.h);

@@ -231,6 +231,12 @@ impl CartesianPath {
         self.ori.rate_world(self.u_at(s)) * self.du_ds()
     }
 
+    /// [`Self::angular_rate_at`] at `s`, given the orientation there (`pose_at(s).rotation`),
+    /// which it does not evaluate again: the same value.
+    pub fn angular_rate_from(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.ori.rate_world_at(rotation) * self.du_ds()
+    }
+
     /// d/ds of the world angular velocity per unit s at `s` [rad/m², or 1/rad for
     /// `OriAngle`], in closed form (u is linear in s).
     pub fn angular_acceleration_at(&self, s: f64) -> Vector3<f64> {

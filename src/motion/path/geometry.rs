@@ -5,7 +5,7 @@
 
 use super::{CartesianPath, PathParam};
 use crate::geom::Frame;
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// A Cartesian path as the executor samples it.
 pub trait Geometry: std::fmt::Debug {
@@ -23,6 +23,11 @@ pub trait Geometry: std::fmt::Debug {
     fn second_derivative_at(&self, s: f64) -> Vector3<f64>;
     /// World angular velocity per unit s at s [rad/m].
     fn angular_rate_at(&self, s: f64) -> Vector3<f64>;
+    /// `angular_rate_at(s)`, given the orientation there (`pose_at(s).rotation`), which a path
+    /// may use rather than evaluate it again; the same value.
+    fn angular_rate_with(&self, s: f64, _rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.angular_rate_at(s)
+    }
     /// d/ds of the world angular velocity per unit s at s [rad/m²], where the path knows it
     /// in closed form; None: the caller differentiates `angular_rate_at` numerically.
     fn angular_acceleration_at(&self, _s: f64) -> Option<Vector3<f64>> {
@@ -61,6 +66,9 @@ impl Geometry for CartesianPath {
     }
     fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
         CartesianPath::angular_rate_at(self, s)
+    }
+    fn angular_rate_with(&self, _s: f64, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        CartesianPath::angular_rate_from(self, rotation)
     }
     fn angular_acceleration_at(&self, s: f64) -> Option<Vector3<f64>> {
         Some(CartesianPath::angular_acceleration_at(self, s))
@@ -148,6 +156,9 @@ impl<G: Geometry> Geometry for Window<G> {
     }
     fn angular_acceleration_at(&self, s: f64) -> Option<Vector3<f64>> {
         self.path.angular_acceleration_at(self.on(s))
+    }
+    fn angular_rate_with(&self, s: f64, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.path.angular_rate_with(self.on(s), rotation)
     }
     fn tcp_rate(&self) -> f64 {
         self.path.tcp_rate()
