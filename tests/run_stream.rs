@@ -1132,12 +1132,7 @@ fn cruise_speed_is_the_programmed_speed() {
                 )
             });
             // A blend at either end takes up to its zone of the motion's length.
-            let fi = d
-                .full
-                .motions
-                .iter()
-                .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
-                .expect("the entry is in the full report");
+            let fi = full_index(d, mi);
             let zone_at = |i: Option<usize>| {
                 i.and_then(|i| d.full.motions.get(i))
                     .filter(|x| x.kind == "BLEND")
@@ -1256,13 +1251,7 @@ fn a_slowdown_warning_means_a_slower_motion() {
     // A motion blended in or out of depends on its neighbours' speeds too: only motions
     // between exact stops are compared.
     let blended = |d: &RunData, mi: usize| -> bool {
-        let m = &d.report.motions[mi];
-        let fi = d
-            .full
-            .motions
-            .iter()
-            .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
-            .expect("the entry is in the full report");
+        let fi = full_index(d, mi);
         let is_blend = |i: Option<usize>| {
             i.and_then(|i| d.full.motions.get(i))
                 .is_some_and(|x| x.kind == "BLEND")
@@ -1444,6 +1433,16 @@ fn every_motion_ends_exactly_on_its_target() {
     }
     assert!(cuts > 50, "only {cuts} cuts");
     f.assert_none();
+}
+
+/// The index in the full report of `d.report`'s entry `mi`.
+fn full_index(d: &RunData, mi: usize) -> usize {
+    let m = &d.report.motions[mi];
+    d.full
+        .motions
+        .iter()
+        .position(|x| x.start == m.start && x.line == m.line && x.kind == m.kind)
+        .expect("the entry is in the full report")
 }
 
 /// The index in `d.expects` of the full report's entry `fi` (None for a BLEND).

@@ -151,6 +151,21 @@ enum Body {
     Cart(CartBody),
 }
 
+impl CartBody {
+    /// The same motion resuming at parameter `s` with speed `v` and joints `q`.
+    fn resumed_at(&self, s: f64, v: f64, q: &[f64]) -> CartBody {
+        CartBody {
+            path: self.path.clone(),
+            speeds: self.speeds,
+            runs: self.runs.clone(),
+            mode: self.mode,
+            from_s: s,
+            v_in: v,
+            q_from: q.to_vec(),
+        }
+    }
+}
+
 /// The geometry of a Cartesian motion: a programmed LIN/CIRC or a SPLINE block.
 // One pending motion at a time: the size difference costs nothing worth a Box.
 #[allow(clippy::large_enum_variant)]
@@ -999,7 +1014,7 @@ impl<'r> Runner<'r> {
     /// Runs a motion from where it resumes to an exact stop at its end, fires its events there
     /// and writes its report entry.
     fn run_to_end(&mut self, mut p: Pending, sink: &mut dyn SetpointSink) -> Result<(), RunError> {
-        let (start, end) = match &p.body {
+        let (_, t_end) = match &p.body {
             Body::Ptp { plan, from, .. } => {
                 let mut seg = PtpSegment::new(self.robot, p.m.tool, p.m.line, plan.clone())
                     .window(*from, plan.duration());
@@ -1014,8 +1029,6 @@ impl<'r> Runner<'r> {
                 seg.push(&mut self.timeline, sink)?
             }
         };
-        let _ = start;
-        let t_end = end;
         for ev in std::mem::take(&mut p.events) {
             self.fire(ev, t_end);
         }

@@ -490,15 +490,7 @@ impl<'r> Runner<'r> {
                     .min(reach_speed(s_b, c.speeds));
                 let mut found = None;
                 for v in speed_candidates(v_cap, 0.0) {
-                    let tail = CartBody {
-                        path: c.path.clone(),
-                        speeds: c.speeds,
-                        runs: c.runs.clone(),
-                        mode: c.mode,
-                        from_s: s_b,
-                        v_in: v,
-                        q_from: q_b.clone(),
-                    };
+                    let tail = c.resumed_at(s_b, v, &q_b);
                     match self.plan_cart_piece(&next, &tail, len, 0.0, true) {
                         Ok((mut seg, _)) => {
                             blended += seg.duration();
@@ -638,16 +630,7 @@ impl<'r> Runner<'r> {
     /// How long the outgoing motion takes, entered at `s` with speed `v` and joints `q`, to a
     /// stop at its end within the joint limits (a trial plan); None when it cannot.
     fn tail_time(&self, next: &Pending, c: &CartBody, s: f64, v: f64, q: &[f64]) -> Option<f64> {
-        let tail = CartBody {
-            path: c.path.clone(),
-            speeds: c.speeds,
-            runs: c.runs.clone(),
-            mode: c.mode,
-            from_s: s,
-            v_in: v,
-            q_from: q.to_vec(),
-        };
-        self.plan_cart_piece(next, &tail, c.path.length(), 0.0, true)
+        self.plan_cart_piece(next, &c.resumed_at(s, v, q), c.path.length(), 0.0, true)
             .ok()
             .map(|(seg, _)| seg.duration())
     }
