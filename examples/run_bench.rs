@@ -11,7 +11,7 @@
 use pendant::exec::cycle::Cycle;
 use pendant::exec::joint::ProfileKind;
 use pendant::exec::run::{RunOptions, run};
-use pendant::exec::setpoint::Setpoint;
+use pendant::exec::setpoint::{MotionKind, Setpoint};
 use pendant::exec::timeline::SetpointSink;
 use pendant::lang::inputs::Inputs;
 use pendant::sink::atomic::AtomicFile;
@@ -136,16 +136,11 @@ fn executor_only(robot: &pendant::kinematics::Robot, rounds: u64) -> (u64, f64, 
     (report.setpoints, t0.elapsed().as_secs_f64(), cpu_s() - c0)
 }
 
-/// The ceiling set by the output alone: `n` setpoints of a moving 6-axis arm through the CSV
-/// writer into a file, no planning or IK. Returns setpoints per second of wall and of CPU time.
-fn writer_only(n: u64) -> (f64, f64) {
-    let cycle = Cycle::parse("0.004").unwrap();
-    let path = std::env::temp_dir().join(format!("pendant_run_bench_w_{}.csv", std::process::id()));
-    let file = AtomicFile::create(&path).expect("temp file");
-    let mut w = SetpointWriter::new(file, Format::Csv, cycle, &[false; 6]).unwrap();
+/// `n` rows of a moving 6-axis arm (full-length numbers in every column, as on a path), made
+/// before any clock starts, cycled through `ROW_KINDS` distinct rows.
+fn rows() -> Vec<Setpoint> {
     let mut sp = Setpoint::new(6);
-    // The rows are made before the clock starts, so that only the writer is timed.
-    let rows: Vec<Setpoint> = (0..ROW_KINDS)
+    (0..ROW_KINDS)
         .map(|k| {
             // Values that change every row, as real setpoints do (full-length numbers).
             let x = k as f64 * 1.234_567_891e-3;
@@ -167,7 +162,16 @@ fn writer_only(n: u64) -> (f64, f64) {
             sp.v = 0.25 * x.cos().abs();
             sp.clone()
         })
-        .collect();
+        .collect()
+}
+
+/// Writes `n` rows through the CSV writer into `out`; returns (writer's output, wall [s],
+/// CPU [s]).
+fn write_rows<W: io::Write>(out: W, n: u64) -> (W, f64, f64) {
+    let cycle = Cycle::parse("0.004").unwrap();
+    let mut w = SetpointWriter::new(out, Format::Csv, cycle, &[false; 6]).unwrap();
+    let rows = rows();
+    let mut sp = Setpoint::new(6);
     let (t0, c0) = (Instant::now(), cpu_s());
     for k in 0..n {
         let row = &rows[(k % ROW_KINDS) as usize];
@@ -179,10 +183,150 @@ fn writer_only(n: u64) -> (f64, f64) {
         sp.v = row.v;
         w.write(&sp).unwrap();
     }
-    w.finish().and_then(AtomicFile::commit).unwrap();
-    let (wall, cpu) = (t0.elapsed().as_secs_f64(), cpu_s() - c0);
+    let out = w.finish().unwrap();
+    (out, t0.elapsed().as_secs_f64(), cpu_s() - c0)
+}
+
+/// The ceiling set by the output alone: `n` setpoints of a moving 6-axis arm through the CSV
+/// writer into a file, no planning or IK. Returns setpoints per second of wall and of CPU time.
+fn writer_only(n: u64) -> (f64, f64) {
+    let path = std::env::temp_dir().join(format!("pendant_run_bench_w_{}.csv", std::process::id()));
+    let file = AtomicFile::create(&path).expect("temp file");
+    let (file, wall, cpu) = write_rows(file, n);
+    let t_commit = (Instant::now(), cpu_s());
+    file.commit().unwrap();
+    let (wall, cpu) = (
+        wall + t_commit.0.elapsed().as_secs_f64(),
+        cpu + cpu_s() - t_commit.1,
+    );
     let _ = std::fs::remove_file(&path);
     (n as f64 / wall, n as f64 / cpu)
+}
+
+/// Counts the bytes written to it and keeps none: the writer's formatting without the kernel.
+struct CountBytes(u64);
+
+impl io::Write for CountBytes {
+    fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+        self.0 += std::hint::black_box(b).len() as u64;
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> io::Result<()> {
+        Ok(())
+    }
+}
+
+/// The parts of the output's floor per setpoint: formatting `n` rows into memory (no kernel),
+/// and writing the same number of bytes, formatted beforehand, into a file in the writer's
+/// 64 KiB chunks (the kernel's page-cache copy and the final fsync; no formatting). Returns
+/// (CPU [s] per row of formatting, bytes per row, CPU [s] per row of writing).
+fn output_floor(n: u64) -> (f64, f64, f64) {
+    let (count, _, fmt_cpu) = write_rows(CountBytes(0), n);
+    let bytes = count.0;
+    // One chunk of real rows, written over and over.
+    let (chunk, ..) = write_rows(Vec::new(), 160);
+    let chunk = &chunk[..chunk.len().min(64 * 1024)];
+    let path = std::env::temp_dir().join(format!("pendant_run_bench_k_{}.csv", std::process::id()));
+    let mut file = AtomicFile::create(&path).expect("temp file");
+    let c0 = cpu_s();
+    let mut left = bytes;
+    while left > 0 {
+        let m = left.min(chunk.len() as u64) as usize;
+        io::Write::write_all(&mut file, &chunk[..m]).unwrap();
+        left -= m as u64;
+    }
+    file.commit().unwrap();
+    let write_cpu = cpu_s() - c0;
+    let _ = std::fs::remove_file(&path);
+    (
+        fmt_cpu / n as f64,
+        bytes as f64 / n as f64,
+        write_cpu / n as f64,
+    )
+}
+
+/// The shortest round-trip text of one number alone (`num::push_f64_bytes`, the writer's
+/// formatter), over the floating-point values of the benchmark's rows. Returns (CPU [s] per
+/// number, numbers per row).
+fn number_floor(n: u64) -> (f64, usize) {
+    let rows = rows();
+    let values: Vec<Vec<f64>> = rows
+        .iter()
+        .map(|r| {
+            let p = pendant::geom::frame_to_xyzabc(&r.tcp);
+            let mut v: Vec<f64> = r.q.iter().chain(&r.qd).chain(&r.qdd).copied().collect();
+            v.extend(p);
+            v.push(r.v);
+            v
+        })
+        .collect();
+    let per_row = values[0].len();
+    let mut buf = Vec::with_capacity(64 * 1024);
+    let c0 = cpu_s();
+    for k in 0..n {
+        if buf.len() > 60 * 1024 {
+            std::hint::black_box(&buf);
+            buf.clear();
+        }
+        for &x in &values[(k % ROW_KINDS) as usize] {
+            pendant::num::push_f64_bytes(&mut buf, x);
+        }
+    }
+    std::hint::black_box(&buf);
+    ((cpu_s() - c0) / (n as f64 * per_row as f64), per_row)
+}
+
+/// Collects the TCP poses and joints of the setpoints of a LIN or CIRC.
+struct Poses(Vec<(pendant::geom::Frame, Vec<f64>)>);
+
+impl SetpointSink for Poses {
+    fn put(&mut self, sp: &Setpoint) -> io::Result<()> {
+        if matches!(sp.motion, MotionKind::Lin | MotionKind::Circ) {
+            self.0.push((sp.tcp, sp.q.clone()));
+        }
+        Ok(())
+    }
+}
+
+/// One continuing IK solve (`Robot::ik_near_into`, the one the executor runs every cycle) on
+/// the benchmark's own path poses, each from the previous setpoint's joints. Returns CPU [s]
+/// per solve.
+fn ik_floor(robot: &pendant::kinematics::Robot, rounds: u64) -> f64 {
+    let text = program(rounds);
+    let loaded = pendant::lang::load(text.as_bytes());
+    let opts = RunOptions {
+        cycle: Cycle::parse("0.004").unwrap(),
+        profile: ProfileKind::Scurve,
+        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
+        start: None,
+        exact_stops: false,
+    };
+    let mut poses = Poses(Vec::new());
+    let (_, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut poses);
+    res.expect("the benchmark program runs");
+    let poses = poses.0;
+    let mut q = vec![0.0; robot.dof()];
+    let mut solved = 0u64;
+    let c0 = cpu_s();
+    const PASSES: usize = 5;
+    for _ in 0..PASSES {
+        for w in poses.windows(2) {
+            if robot
+                .ik_near_into(&w[1].0, &robot.tool, &w[0].1, &mut q)
+                .is_ok()
+            {
+                solved += 1;
+            }
+            std::hint::black_box(&q);
+        }
+    }
+    let cpu = cpu_s() - c0;
+    assert_eq!(
+        solved as usize,
+        PASSES * (poses.len() - 1),
+        "every pose solves"
+    );
+    cpu / solved as f64
 }
 
 fn main() {
@@ -194,6 +338,22 @@ fn main() {
     let (w_wall, w_cpu) = writer_only(1_000_000);
     println!(
         "CSV writer alone (no planning, no IK): {w_wall:.0} setpoints/s wall, {w_cpu:.0} setpoints/s CPU"
+    );
+    let (fmt, bytes, write) = output_floor(1_000_000);
+    let ik = ik_floor(&robot, 20);
+    let (num, per_row) = number_floor(1_000_000);
+    println!(
+        "one number's shortest round-trip text alone: {:.1} ns, {per_row} numbers a row = {:.3} µs a row",
+        num * 1e9,
+        num * per_row as f64 * 1e6
+    );
+    println!(
+        "floor per setpoint, CPU: formatting a row {:.3} µs ({bytes:.0} bytes), writing its bytes {:.3} µs, one continuing IK {:.3} µs; sum {:.3} µs = at most {:.0} setpoints/s",
+        fmt * 1e6,
+        write * 1e6,
+        ik * 1e6,
+        (fmt + write + ik) * 1e6,
+        1.0 / (fmt + write + ik)
     );
     let hour = (TARGETS[1] / one).ceil() as u64;
     let (n, wall, cpu) = executor_only(&robot, hour);

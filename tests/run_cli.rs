@@ -556,6 +556,32 @@ fn without_output_the_setpoints_go_to_stdout() {
     assert_eq!(o.stdout, std::fs::read(csv).unwrap());
 }
 
+/// A run that fails after some motions have made setpoints writes none of them to stdout:
+/// the stream is all or nothing, like the `-o` file.
+#[test]
+fn a_failed_run_writes_nothing_to_stdout() {
+    let dir = scratch("stdout_failed");
+    let prog = dir.join("late.pnd");
+    // Several seconds of motion (more setpoints than the spool holds in memory at a 1 ms cycle
+    // would be slow; the spool's file path has unit tests), then a target out of reach.
+    std::fs::write(
+        &prog,
+        format!(
+            "DEF e()\n  PTP {START}\n  PTP_REL {{A1 90}}\n  PTP_REL {{A1 -90}}\n  PTP {{X 1500, Y 0, Z 350, A 0, B 100, C 0}}\nEND\n"
+        ),
+    )
+    .unwrap();
+    let o = pendant(&["run", prog.to_str().unwrap(), "--robot", "kr6_r900"]);
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(String::from_utf8_lossy(&o.stderr).contains("late.pnd:5:"));
+    assert!(o.stdout.is_empty(), "{} bytes on stdout", o.stdout.len());
+}
+
 /// `--report` is written also when the checker rejects the program before it runs (a constant
 /// speed of 0), so that the reason is on record like every other failed run's.
 #[test]

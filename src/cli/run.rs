@@ -10,6 +10,7 @@ use pendant::exec::timeline::SetpointSink;
 use pendant::lang::inputs::Inputs;
 use pendant::sink::atomic::AtomicFile;
 use pendant::sink::setpoints::{Format, SetpointWriter};
+use pendant::sink::spool::Spool;
 use std::io::{self, Write};
 use std::path::PathBuf;
 
@@ -45,7 +46,8 @@ pub(crate) struct Args {
     /// Interpolation cycle [s].
     #[arg(long, default_value = "0.004")]
     pub(crate) cycle: String,
-    /// Setpoint output file (written atomically); without it, setpoints go to stdout.
+    /// Setpoint output file (written atomically); without it, setpoints go to stdout once the
+    /// run has succeeded (nothing is written there when it fails).
     #[arg(short = 'o', long = "output")]
     pub(crate) output: Option<PathBuf>,
     /// Setpoint format.
@@ -71,10 +73,11 @@ pub(crate) struct Args {
     pub(crate) exact_stops: bool,
 }
 
-/// Where the setpoints go: a file renamed into place on success, or stdout.
+/// Where the setpoints go: a file renamed into place on success, or stdout, held back in a
+/// spool until the run has succeeded.
 enum Out {
     File(SetpointWriter<AtomicFile>),
-    Stdout(SetpointWriter<io::StdoutLock<'static>>),
+    Stdout(SetpointWriter<Spool>),
 }
 
 impl SetpointSink for Out {
@@ -239,9 +242,7 @@ pub(crate) fn run(args: &Args) -> Status {
         Some(p) => AtomicFile::create(p)
             .and_then(|f| SetpointWriter::new(f, format, cycle, &prismatic))
             .map(Out::File),
-        None => {
-            SetpointWriter::new(io::stdout().lock(), format, cycle, &prismatic).map(Out::Stdout)
-        }
+        None => SetpointWriter::new(Spool::new(), format, cycle, &prismatic).map(Out::Stdout),
     };
     let mut out = match out {
         Ok(o) => o,
@@ -257,7 +258,9 @@ pub(crate) fn run(args: &Args) -> Status {
         Ok(()) => {
             let done = match out {
                 Out::File(w) => w.finish().and_then(AtomicFile::commit),
-                Out::Stdout(w) => w.finish().map(|_| ()),
+                Out::Stdout(w) => w
+                    .finish()
+                    .and_then(|spool| spool.release(&mut io::stdout().lock())),
             };
             if let Err(e) = done {
                 if e.kind() == io::ErrorKind::BrokenPipe {

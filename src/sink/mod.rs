@@ -1,4 +1,5 @@
-//! Output sinks: CSV and JSON-lines setpoints, the JSON report, and atomic output files.
+//! Output sinks: CSV and JSON-lines setpoints, the JSON report, atomic output files,
+//! and the all-or-nothing spool for stdout.
 //!
 //! Sinks receive SI values from the executor and convert them to user units once, here:
 //! joints in degrees (mm for prismatic joints), TCP pose in mm and KUKA A/B/C degrees,
@@ -7,3 +8,4 @@
 pub mod atomic;
 pub mod report;
 pub mod setpoints;
+pub mod spool;
