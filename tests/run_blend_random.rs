@@ -2,6 +2,9 @@
 //! speeds) on three robots: a run never panics, a rejected one says why with a line, and every
 //! run that finishes keeps the joint limits, has continuous joint velocities, keeps each
 //! Cartesian blend inside its zone sphere, and is faster than the same program with exact stops.
+//!
+//! `PENDANT_BLEND_SEED=n` and `PENDANT_BLEND_PROGRAMS=m` run other programs (default seed 7,
+//! 100 programs); a failure prints the failing programs' text.
 
 use pendant::exec::cycle::Cycle;
 use pendant::exec::joint::ProfileKind;
@@ -16,6 +19,16 @@ use std::io;
 
 const ROBOTS: [&str; 3] = ["kr6_r900", "ur5e", "irb120"];
 const PROGRAMS: u64 = 100;
+/// The seed of the programs, unless `PENDANT_BLEND_SEED` says otherwise.
+const SEED: u64 = 7;
+
+/// A whole number from the environment, or `default`.
+fn env_u64(name: &str, default: u64) -> u64 {
+    std::env::var(name)
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(default)
+}
 /// Relative slack on the limit checks: round-off only [1].
 const LIMIT_REL: f64 = 1e-9;
 /// Slack on the zone sphere [m] (1e-6 mm).
@@ -113,9 +126,11 @@ fn program(rng: &mut ChaCha8Rng) -> (String, BTreeMap<u32, [f64; 3]>) {
 
 #[test]
 fn random_blended_programs_keep_every_limit_and_their_zones() {
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let programs = env_u64("PENDANT_BLEND_PROGRAMS", PROGRAMS);
+    let mut rng = ChaCha8Rng::seed_from_u64(env_u64("PENDANT_BLEND_SEED", SEED));
     let (mut ok, mut rejected, mut blends, mut failures) = (0, 0, 0, Vec::new());
-    for case in 0..PROGRAMS {
+    let mut failing = BTreeMap::new();
+    for case in 0..programs {
         let (text, ends) = program(&mut rng);
         let loaded = pendant::lang::load(text.as_bytes());
         assert!(
@@ -144,6 +159,16 @@ fn random_blended_programs_keep_every_limit_and_their_zones() {
                 Err(e) => panic!("case {case} {name}: {e}"),
             }
             let label = format!("case {case} on {name}");
+            let before = failures.len();
+            // Planning a blend between valid moving states never fails: a blend may be
+            // refused for a reason of the motions, never for a broken state.
+            for w in report
+                .warnings
+                .iter()
+                .filter(|w| w.message.contains("could not be planned") || w.message.contains("NaN"))
+            {
+                failures.push(format!("{label}: line {}: {}", w.line, w.message));
+            }
             let h = 0.004;
             for (i, w) in rows.0.windows(2).enumerate() {
                 let (a, b) = (&w[0], &w[1]);
@@ -214,18 +239,27 @@ fn random_blended_programs_keep_every_limit_and_their_zones() {
                     ));
                 }
             }
+            if failures.len() > before {
+                failing.insert(case, text.clone());
+            }
         }
     }
+    let texts: Vec<String> = failing
+        .iter()
+        .take(3)
+        .map(|(case, text)| format!("case {case}:\n{text}"))
+        .collect();
     assert!(
         failures.is_empty(),
-        "{} failures:\n{}",
+        "{} failures:\n{}\n{}",
         failures.len(),
-        failures[..failures.len().min(30)].join("\n")
+        failures[..failures.len().min(30)].join("\n"),
+        texts.join("\n")
     );
     assert!(
-        ok >= 200,
+        ok >= 2 * programs,
         "only {ok} of {} runs finished ({rejected} rejected)",
         ok + rejected
     );
-    assert!(blends > 400, "only {blends} blends");
+    assert!(blends > 4 * programs, "only {blends} blends");
 }

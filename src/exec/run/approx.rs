@@ -446,9 +446,29 @@ impl<'r> Runner<'r> {
                         "the incoming motion is too short to blend".into(),
                     ));
                 };
+                // The window may open where the motion resumed (an earlier blend took the rest
+                // of its first half): a piece without length carries no state, so the state
+                // there is the start of the rest of the motion.
+                let resumed = if seg.duration() > 0.0 {
+                    None
+                } else {
+                    match self.plan_cart_piece(&prev, c, len, 0.0, true) {
+                        Ok((mut rest, _)) => Some(rest.start_state()),
+                        Err(CartError::Boundary { .. }) => {
+                            return Ok(not(
+                                prev,
+                                next,
+                                "the incoming motion is too short to blend".into(),
+                            ));
+                        }
+                        Err(e) => {
+                            return Err(reject(prev.m.line, prev.m.col, "E0515", e.to_string()));
+                        }
+                    }
+                };
                 exact += self.exact_duration(&prev, c)?;
                 self.slowdown(&mut prev, slow);
-                a = seg.end_state();
+                a = resumed.unwrap_or_else(|| seg.end_state());
                 blended += seg.duration();
                 piece = Some(seg);
             }
