@@ -1040,11 +1040,13 @@ impl<'r> CartSegment<'r> {
         let (sd, sdd) = (st.v, st.a);
         let t1 = self.path.tangent_at(s);
         let t2 = self.path.second_derivative_at(s);
-        let w1 = self.path.angular_rate_at(s);
-        let hw = self.h;
-        let w2 = (self.path.angular_rate_at((s + hw).min(self.path.length()))
-            - self.path.angular_rate_at((s - hw).max(0.0)))
-            / ((s + hw).min(self.path.length()) - (s - hw).max(0.0));
+        let w1 = self.path.angular_rate_with(s, &pose.rotation);
+        let w2 = self.path.angular_acceleration_at(s).unwrap_or_else(|| {
+            // No closed form: a central difference of the angular rate, one-sided at the ends.
+            let (len, hw) = (self.path.length(), self.h);
+            let (sa, sb) = ((s - hw).max(0.0), (s + hw).min(len));
+            (self.path.angular_rate_at(sb) - self.path.angular_rate_at(sa)) / (sb - sa)
+        });
         let twist = Vector6::new(t1.x, t1.y, t1.z, w1.x, w1.y, w1.z) * sd;
         let lin_a = t2 * sd * sd + t1 * sdd;
         let ang_a = w2 * sd * sd + w1 * sdd;

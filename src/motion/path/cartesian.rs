@@ -231,6 +231,19 @@ impl CartesianPath {
         self.ori.rate_world(self.u_at(s)) * self.du_ds()
     }
 
+    /// [`Self::angular_rate_at`] at `s`, given the orientation there (`pose_at(s).rotation`),
+    /// which it does not evaluate again: the same value.
+    pub fn angular_rate_from(&self, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.ori.rate_world_at(rotation) * self.du_ds()
+    }
+
+    /// d/ds of the world angular velocity per unit s at `s` [rad/m², or 1/rad for
+    /// `OriAngle`], in closed form (u is linear in s).
+    pub fn angular_acceleration_at(&self, s: f64) -> Vector3<f64> {
+        let k = self.du_ds();
+        self.ori.rate_world_derivative(self.u_at(s)) * (k * k)
+    }
+
     /// The orientation angle per unit s, constant along the path [rad/m, or 1 for
     /// `OriAngle`]: the SLERP angle over L, or the arc frame's constant rate over L.
     pub fn ori_rate(&self) -> f64 {

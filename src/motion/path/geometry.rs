@@ -5,7 +5,7 @@
 
 use super::{CartesianPath, PathParam};
 use crate::geom::Frame;
-use nalgebra::Vector3;
+use nalgebra::{UnitQuaternion, Vector3};
 
 /// A Cartesian path as the executor samples it.
 pub trait Geometry: std::fmt::Debug {
@@ -23,6 +23,16 @@ pub trait Geometry: std::fmt::Debug {
     fn second_derivative_at(&self, s: f64) -> Vector3<f64>;
     /// World angular velocity per unit s at s [rad/m].
     fn angular_rate_at(&self, s: f64) -> Vector3<f64>;
+    /// `angular_rate_at(s)`, given the orientation there (`pose_at(s).rotation`), which a path
+    /// may use rather than evaluate it again; the same value.
+    fn angular_rate_with(&self, s: f64, _rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.angular_rate_at(s)
+    }
+    /// d/ds of the world angular velocity per unit s at s [rad/m²], where the path knows it
+    /// in closed form; None: the caller differentiates `angular_rate_at` numerically.
+    fn angular_acceleration_at(&self, _s: f64) -> Option<Vector3<f64>> {
+        None
+    }
     /// |dp/ds| [1]: 1 for arc length, 0 for a pure reorientation.
     fn tcp_rate(&self) -> f64;
     /// The fraction u ∈ [0, 1] of the programmed motion at s (for `#JOINT`, where the wrist
@@ -56,6 +66,12 @@ impl Geometry for CartesianPath {
     }
     fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
         CartesianPath::angular_rate_at(self, s)
+    }
+    fn angular_rate_with(&self, _s: f64, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        CartesianPath::angular_rate_from(self, rotation)
+    }
+    fn angular_acceleration_at(&self, s: f64) -> Option<Vector3<f64>> {
+        Some(CartesianPath::angular_acceleration_at(self, s))
     }
     fn tcp_rate(&self) -> f64 {
         CartesianPath::tcp_rate(self)
@@ -138,6 +154,12 @@ impl<G: Geometry> Geometry for Window<G> {
     fn angular_rate_at(&self, s: f64) -> Vector3<f64> {
         self.path.angular_rate_at(self.on(s))
     }
+    fn angular_acceleration_at(&self, s: f64) -> Option<Vector3<f64>> {
+        self.path.angular_acceleration_at(self.on(s))
+    }
+    fn angular_rate_with(&self, s: f64, rotation: &UnitQuaternion<f64>) -> Vector3<f64> {
+        self.path.angular_rate_with(self.on(s), rotation)
+    }
     fn tcp_rate(&self) -> f64 {
         self.path.tcp_rate()
     }
@@ -154,6 +176,30 @@ mod tests {
     use super::*;
     use crate::geom::frame_from_xyzabc;
     use crate::motion::path::OriType;
+
+    /// The closed-form angular acceleration of a CIRC carried with the arc frame, through a
+    /// window, against a central difference of its angular rate per unit s.
+    #[test]
+    fn angular_acceleration_matches_finite_differences() {
+        use crate::motion::path::CircType;
+        let a = frame_from_xyzabc([400.0, -100.0, 300.0, 10.0, 80.0, 0.0]);
+        let aux = Vector3::new(0.5, 0.0, 0.35);
+        let b = frame_from_xyzabc([400.0, 100.0, 300.0, 70.0, 60.0, 20.0]);
+        let p = CartesianPath::circ(&a, &aux, &b, None, OriType::Var, CircType::Path).unwrap();
+        let w = Window::new(p, 0.05, 0.2);
+        let h = 1e-6;
+        for i in 1..10 {
+            let s = Geometry::length(&w) * i as f64 / 10.0;
+            let fd = (Geometry::angular_rate_at(&w, s + h) - Geometry::angular_rate_at(&w, s - h))
+                / (2.0 * h);
+            let got = Geometry::angular_acceleration_at(&w, s).expect("a closed form");
+            assert!(
+                (got - fd).norm() < 1e-6 * (1.0 + fd.norm()),
+                "{got:?} vs {fd:?}"
+            );
+            assert!(fd.norm() > 1e-3);
+        }
+    }
 
     #[test]
     fn a_window_is_the_path_shifted() {

@@ -175,6 +175,28 @@ impl OriInterp {
         }
     }
 
+    /// [`Self::rate_world`] at the u where the orientation is `q` (which must be `at(u)`):
+    /// the same value, without evaluating the interpolation again.
+    pub fn rate_world_at(&self, q: &UnitQuaternion<f64>) -> Vector3<f64> {
+        match self {
+            Self::Constant { .. } => Vector3::zeros(),
+            Self::Slerp { rel, .. } => q * *rel,
+            Self::ArcFrame { k, sweep, .. } => k * *sweep + q * self.rate_tool_delta(),
+        }
+    }
+
+    /// d/du of the world angular velocity [rad/unit²], in closed form: zero for a constant
+    /// orientation and for SLERP (ω = q₀·rel does not change), and for the arc frame, where
+    /// ω = φk + R(u)δ and dR/du = [φk]×R + R[δ]×, the term d(Rδ)/du = φk × Rδ (δ × δ = 0).
+    pub fn rate_world_derivative(&self, u: f64) -> Vector3<f64> {
+        match self {
+            Self::Constant { .. } | Self::Slerp { .. } => Vector3::zeros(),
+            Self::ArcFrame { k, sweep, .. } => {
+                (k * *sweep).cross(&(self.at(u) * self.rate_tool_delta()))
+            }
+        }
+    }
+
     /// Angular velocity per unit u in the tool frame [rad/unit].
     pub fn rate_tool(&self, u: f64) -> Vector3<f64> {
         match self {
@@ -286,6 +308,50 @@ mod tests {
         let h = 1e-6;
         let d = o.at(u + h) * o.at(u - h).inverse();
         shortest_log(&d) / (2.0 * h)
+    }
+
+    /// The rate from a given orientation is bit for bit the rate at u.
+    #[test]
+    fn rate_from_the_orientation_is_the_rate_at_u() {
+        let k = Vector3::new(0.2, -0.5, 0.8).normalize();
+        let cases = [
+            OriInterp::constant(q(0.1, 0.2, 0.3)),
+            OriInterp::slerp(q(0.1, 0.2, 0.3), q(-0.7, 1.1, 2.0)),
+            OriInterp::arc_frame(q(0.1, 0.2, 0.3), Some(q(-0.7, 1.1, 2.0)), k, 1.9),
+        ];
+        for o in &cases {
+            for i in 0..=20 {
+                let u = i as f64 / 20.0;
+                assert_eq!(o.rate_world_at(&o.at(u)), o.rate_world(u));
+            }
+        }
+    }
+
+    /// The closed-form dω/du against a central difference of `rate_world`, for every kind of
+    /// interpolation (the arc frame with and without an end orientation to reach).
+    #[test]
+    fn rate_derivative_matches_finite_differences() {
+        let k = Vector3::new(0.2, -0.5, 0.8).normalize();
+        let cases = [
+            OriInterp::constant(q(0.1, 0.2, 0.3)),
+            OriInterp::slerp(q(0.1, 0.2, 0.3), q(-0.7, 1.1, 2.0)),
+            OriInterp::arc_frame(q(0.1, 0.2, 0.3), Some(q(-0.7, 1.1, 2.0)), k, 1.9),
+            OriInterp::arc_frame(q(0.4, -0.2, 1.3), None, k, -2.7),
+        ];
+        let h = 1e-5;
+        for (c, o) in cases.iter().enumerate() {
+            for i in 1..20 {
+                let u = i as f64 / 20.0;
+                let fd = (o.rate_world(u + h) - o.rate_world(u - h)) / (2.0 * h);
+                let got = o.rate_world_derivative(u);
+                assert!(
+                    (got - fd).norm() < 1e-8 * (1.0 + fd.norm()),
+                    "case {c} u {u}: {got:?} vs {fd:?}"
+                );
+            }
+        }
+        // The arc frame's derivative is not trivially zero.
+        assert!(cases[2].rate_world_derivative(0.5).norm() > 0.1);
     }
 
     #[test]
