@@ -438,12 +438,124 @@ pub fn end_joints(
     let samples = ((len * SCAN_PER_UNIT) as usize).clamp(SCAN_MIN, SCAN_MAX);
     let ds = len / samples as f64;
     let mut near = q.clone();
-    for i in 0..=samples {
-        let s = if i == samples { len } else { ds * i as f64 };
-        seg.solve_at(s, &near, &mut q)?;
-        near.copy_from_slice(&q);
+    let mut walk = (mode == OriMode::Cartesian).then(|| Walk::new(robot, &tool));
+    let result = (|| {
+        for i in 0..=samples {
+            let s = if i == samples { len } else { ds * i as f64 };
+            match walk.as_mut() {
+                Some(w) => {
+                    let pose = seg_pose(seg.path.as_ref(), s);
+                    seg.ik_into(&pose, &near, &mut q)?;
+                    w.push(&pose, &near, &q);
+                }
+                None => seg.solve_at(s, &near, &mut q)?,
+            }
+            near.copy_from_slice(&q);
+        }
+        Ok(())
+    })();
+    if let Some(w) = walk {
+        LAST_WALKS.with(|cell| {
+            let mut walks = cell.borrow_mut();
+            if walks.len() == KEPT_WALKS {
+                walks.remove(0);
+            }
+            walks.push(w);
+        });
     }
-    Ok(q)
+    result.map(|()| q)
+}
+
+/// The IK solves of the last few [`end_joints`] walks on this thread. The executor asks for a
+/// motion's end joints and then plans it, and the plan's scan visits the same samples from the
+/// same start: it takes these results instead of solving again. IK is a function of the
+/// robot, tool, pose and the joints it continues from, so a step is reused only when all of
+/// these are bit for bit the same, and the output is unchanged.
+#[derive(Debug)]
+struct Walk {
+    /// The robot's address, name and base (with the tool, they identify the model).
+    robot: usize,
+    name: String,
+    base: [u64; 7],
+    tool: [u64; 7],
+    /// Per step: the pose's bits, then (flat, dof per step) the joints it continued from and
+    /// the solution.
+    poses: Vec<[u64; 7]>,
+    nears: Vec<f64>,
+    outs: Vec<f64>,
+    /// The next step a lookup expects.
+    cursor: usize,
+}
+
+/// Walks kept: the executor looks a few motions ahead before it plans them.
+const KEPT_WALKS: usize = 4;
+
+thread_local! {
+    static LAST_WALKS: std::cell::RefCell<Vec<Walk>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Takes the kept walk that starts at `pose` from `near` for this robot and tool, if any.
+fn take_walk(robot: &Robot, tool: &Frame, pose: &Frame, near: &[f64]) -> Option<Walk> {
+    let first = frame_bits(pose);
+    LAST_WALKS.with(|cell| {
+        let mut walks = cell.borrow_mut();
+        let i = walks.iter().position(|w| {
+            w.is_for(robot, tool)
+                && w.poses.first() == Some(&first)
+                && same_bits(&w.nears[..near.len().min(w.nears.len())], near)
+        })?;
+        Some(walks.remove(i))
+    })
+}
+
+fn frame_bits(f: &Frame) -> [u64; 7] {
+    let (t, r) = (&f.translation.vector, f.rotation.coords);
+    [t.x, t.y, t.z, r.x, r.y, r.z, r.w].map(f64::to_bits)
+}
+
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+impl Walk {
+    fn new(robot: &Robot, tool: &Frame) -> Self {
+        Walk {
+            robot: std::ptr::from_ref(robot) as usize,
+            name: robot.name.clone(),
+            base: frame_bits(&robot.base),
+            tool: frame_bits(tool),
+            poses: Vec::new(),
+            nears: Vec::new(),
+            outs: Vec::new(),
+            cursor: 0,
+        }
+    }
+
+    fn push(&mut self, pose: &Frame, near: &[f64], out: &[f64]) {
+        self.poses.push(frame_bits(pose));
+        self.nears.extend_from_slice(near);
+        self.outs.extend_from_slice(out);
+    }
+
+    fn is_for(&self, robot: &Robot, tool: &Frame) -> bool {
+        self.robot == std::ptr::from_ref(robot) as usize
+            && self.name == robot.name
+            && self.base == frame_bits(&robot.base)
+            && self.tool == frame_bits(tool)
+    }
+
+    /// The recorded solution of the next step, when it was solved for this very pose from
+    /// these very joints.
+    fn next(&mut self, pose: &Frame, near: &[f64], out: &mut [f64]) -> bool {
+        let (i, n) = (self.cursor, out.len());
+        self.cursor += 1;
+        let hit = self.poses.get(i) == Some(&frame_bits(pose))
+            && same_bits(&self.nears[i * n..(i + 1) * n], near);
+        if hit {
+            out.copy_from_slice(&self.outs[i * n..(i + 1) * n]);
+        }
+        hit
+    }
 }
 
 /// Whether a path profile of `kind` can go from speed `v_in` [m/s or rad/s] to rest within
@@ -563,6 +675,8 @@ pub struct CartSegment<'r> {
     mode: OriMode,
     /// The path names its programmed segments' lines (a SPLINE block).
     has_lines: bool,
+    /// While scanning: the IK walk of `end_joints` over the same samples, if there was one.
+    walk: Option<Walk>,
 }
 
 /// How the orientation is produced along the path.
@@ -796,6 +910,7 @@ impl<'r> CartSegment<'r> {
             },
             mode,
             has_lines,
+            walk: None,
         }
     }
 
@@ -829,10 +944,22 @@ impl<'r> CartSegment<'r> {
     /// Walks the path from the start: IK at every sample (continuing), the derivatives there,
     /// and the check that no joint jumps between neighbouring samples.
     fn scan(&mut self) -> Result<Scan, CartError> {
-        let n = self.robot.dof();
         let len = self.path.length();
         let samples = ((len * SCAN_PER_UNIT) as usize).clamp(SCAN_MIN, SCAN_MAX);
         let mut scan = Scan::default();
+        self.walk = (self.mode == OriMode::Cartesian)
+            .then(|| {
+                let start = seg_pose(self.path.as_ref(), 0.0);
+                take_walk(self.robot, &self.tool, &start, &self.q)
+            })
+            .flatten();
+        let r = self.scan_samples(&mut scan, len, samples);
+        self.walk = None;
+        r.map(|()| scan)
+    }
+
+    fn scan_samples(&mut self, scan: &mut Scan, len: f64, samples: usize) -> Result<(), CartError> {
+        let n = self.robot.dof();
         let (mut d1, mut d2) = (vec![0.0; n], vec![0.0; n]);
         let mut prev = self.q.clone();
         let mut prev_d1 = vec![0.0f64; n];
@@ -855,7 +982,7 @@ impl<'r> CartSegment<'r> {
             scan.d1.extend_from_slice(&d1);
             scan.d2.extend_from_slice(&d2);
         }
-        Ok(scan)
+        Ok(())
     }
 
     fn ik_into(&self, pose: &Frame, near: &[f64], out: &mut [f64]) -> Result<(), CartError> {
@@ -914,7 +1041,17 @@ impl<'r> CartSegment<'r> {
         let h = self.h;
         let mut q = std::mem::take(&mut self.q);
         let near = q.clone();
-        let r = self.solve_at(s, &near, &mut q);
+        let r = match self.walk.as_mut() {
+            Some(w) => {
+                let pose = seg_pose(self.path.as_ref(), s);
+                if w.next(&pose, &near, &mut q) {
+                    Ok(())
+                } else {
+                    self.ik_into(&pose, &near, &mut q)
+                }
+            }
+            None => self.solve_at(s, &near, &mut q),
+        };
         self.q = q;
         r?;
         let (sa, sb, mode) = if s - h < 0.0 {
