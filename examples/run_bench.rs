@@ -339,22 +339,6 @@ fn main() {
     println!(
         "CSV writer alone (no planning, no IK): {w_wall:.0} setpoints/s wall, {w_cpu:.0} setpoints/s CPU"
     );
-    let (fmt, bytes, write) = output_floor(1_000_000);
-    let ik = ik_floor(&robot, 20);
-    let (num, per_row) = number_floor(1_000_000);
-    println!(
-        "one number's shortest round-trip text alone: {:.1} ns, {per_row} numbers a row = {:.3} µs a row",
-        num * 1e9,
-        num * per_row as f64 * 1e6
-    );
-    println!(
-        "floor per setpoint, CPU: formatting a row {:.3} µs ({bytes:.0} bytes), writing its bytes {:.3} µs, one continuing IK {:.3} µs; sum {:.3} µs = at most {:.0} setpoints/s",
-        fmt * 1e6,
-        write * 1e6,
-        ik * 1e6,
-        (fmt + write + ik) * 1e6,
-        1.0 / (fmt + write + ik)
-    );
     let hour = (TARGETS[1] / one).ceil() as u64;
     let (n, wall, cpu) = executor_only(&robot, hour);
     println!(
@@ -374,4 +358,21 @@ fn main() {
             vm_hwm_kb()
         );
     }
+    // After the runs, so that its buffers do not raise the peaks printed above.
+    let (fmt, bytes, write) = output_floor(1_000_000);
+    let ik = ik_floor(&robot, 20);
+    let (num, per_row) = number_floor(1_000_000);
+    println!(
+        "one number's shortest round-trip text alone: {:.1} ns, {per_row} numbers a row = {:.3} µs a row",
+        num * 1e9,
+        num * per_row as f64 * 1e6
+    );
+    println!(
+        "floor per setpoint, CPU: formatting a row {:.3} µs ({bytes:.0} bytes), writing its bytes {:.3} µs, one continuing IK {:.3} µs; sum {:.3} µs = at most {:.0} setpoints/s",
+        fmt * 1e6,
+        write * 1e6,
+        ik * 1e6,
+        (fmt + write + ik) * 1e6,
+        1.0 / (fmt + write + ik)
+    );
 }
