@@ -1,7 +1,10 @@
 //! Seeded random invariants of the trajectory generator over random states and limits:
 //! limits kept at every sample and phase boundary, target reached, synchronised duration no
 //! shorter than any DoF's own minimum, and re-planning from an intermediate state leaving the
-//! same remaining duration. `PENDANT_OTG_CASES` sets the number of cases (default 100 000).
+//! same remaining duration. `PENDANT_OTG_CASES` sets the number of cases (default 100 000);
+//! `PENDANT_OTG_FROM=k` plans and checks whole cases only from case k on (the earlier ones are
+//! still drawn, and their re-planning check still runs, so case k is the same case), to repeat
+//! one case of a long run quickly.
 
 use pendant::motion::otg::{DofInput, Limits1, Sync, Trajectory, analyse1, plan};
 use pendant::motion::state::{Profile1, State1};
@@ -19,11 +22,15 @@ const REPLAN_TOL: f64 = 1e-9;
 /// Samples per trajectory between phase boundaries.
 const SAMPLES: usize = 16;
 
-fn cases() -> usize {
-    std::env::var("PENDANT_OTG_CASES")
+fn env_usize(name: &str, default: usize) -> usize {
+    std::env::var(name)
         .ok()
         .and_then(|s| s.parse().ok())
-        .unwrap_or(DEFAULT_CASES)
+        .unwrap_or(default)
+}
+
+fn cases() -> usize {
+    env_usize("PENDANT_OTG_CASES", DEFAULT_CASES)
 }
 
 /// What kind of start state a case has.
@@ -205,6 +212,7 @@ fn check_trajectory(dofs: &[DofInput], tr: &Trajectory, case: usize) {
 #[test]
 fn random_cases_keep_every_invariant() {
     let n = cases();
+    let from = env_usize("PENDANT_OTG_FROM", 0);
     let mut rng = ChaCha8Rng::seed_from_u64(0x07_96);
     let mut failures = 0usize;
     let mut buf = vec![State1::default(); 8];
@@ -216,21 +224,28 @@ fn random_cases_keep_every_invariant() {
         };
         let ndof = 1 + (case % 7) % 6;
         let dofs: Vec<DofInput> = (0..ndof).map(|_| random_dof(&mut rng, kind)).collect();
-        let tr = match plan(&dofs, Sync::Time) {
-            Ok(t) => t,
-            Err(e) => {
-                failures += 1;
-                eprintln!("case {case} ({kind:?}): {e} {dofs:?}");
-                continue;
-            }
-        };
-        check_trajectory(&dofs, &tr, case);
-        tr.state_at(0.5 * tr.duration(), &mut buf);
+        if case >= from {
+            let tr = match plan(&dofs, Sync::Time) {
+                Ok(t) => t,
+                Err(e) => {
+                    failures += 1;
+                    eprintln!("case {case} ({kind:?}): {e} {dofs:?}");
+                    continue;
+                }
+            };
+            check_trajectory(&dofs, &tr, case);
+            tr.state_at(0.5 * tr.duration(), &mut buf);
+        }
 
         // Re-planning from an intermediate state of a time-optimal one-DoF profile (no brake)
         // leaves exactly the remaining time.
         let d = dofs[0];
-        let one = analyse1(d.start, d.target, d.limits).expect("planned above");
+        let one = match analyse1(d.start, d.target, d.limits) {
+            Ok(one) => one,
+            // Not planned above: a case without a plan draws nothing more.
+            Err(_) if case < from => continue,
+            Err(e) => panic!("case {case}: planned above, but alone: {e}"),
+        };
         let prof = one.min_profile();
         if prof.brake_duration() == 0.0 && prof.duration() > 0.0 {
             let t = prof.duration() * rng.random_range(0.05..0.95);
