@@ -107,6 +107,37 @@ fn quadratic_root(c: &Coeffs, n: usize, a: f64, b: f64) -> Option<f64> {
 /// 10³ for degree 4) and the touching threshold of the search (TOUCH_ERR·2·5 = 640) [1].
 const ROOT_FREE_MARGIN: f64 = 8192.0;
 
+/// C(a, b) as the f64 the product a/1 · (a − 1)/2 ⋯ gives (exact for these small numbers).
+const fn binom(a: usize, b: usize) -> f64 {
+    let mut x = 1.0;
+    let mut t = 0;
+    while t < b {
+        x = x * (a - t) as f64 / (t + 1) as f64;
+        t += 1;
+    }
+    x
+}
+
+/// C(k, i)/C(d, i) for degrees d ≤ [`MAX_DEGREE`] and i ≤ k ≤ d: the power-to-Bernstein basis
+/// change, computed once.
+const BERNSTEIN: [[[f64; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1] = {
+    let mut r = [[[0.0; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1];
+    let mut d = 0;
+    while d <= MAX_DEGREE {
+        let mut k = 0;
+        while k <= d {
+            let mut i = 0;
+            while i <= k {
+                r[d][k][i] = binom(k, i) / binom(d, i);
+                i += 1;
+            }
+            k += 1;
+        }
+        d += 1;
+    }
+    r
+};
+
 /// Whether p (with `n` coefficients) provably has no root and no near-touch on [lo, hi]: its
 /// Bernstein coefficients there all share one sign, by a margin beyond round-off. p lies in
 /// their convex hull, so the search would find nothing; most family polynomials are root-free
@@ -137,18 +168,12 @@ fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
     let margin = ROOT_FREE_MARGIN * f64::EPSILON * m;
     // Bernstein coefficients of degree d = n − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
     let d = n - 1;
-    let binom = |a: usize, b: usize| -> f64 {
-        let mut x = 1.0;
-        for t in 0..b {
-            x = x * (a - t) as f64 / (t + 1) as f64;
-        }
-        x
-    };
+    let ratio = &BERNSTEIN[d];
     let mut sign = 0.0;
     for k in 0..=d {
         let mut b = 0.0;
         for (i, &qi) in q.iter().enumerate().take(k + 1) {
-            b += binom(k, i) / binom(d, i) * qi;
+            b += ratio[k][i] * qi;
         }
         if !(b.abs() > margin) {
             return false;
