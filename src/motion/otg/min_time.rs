@@ -696,6 +696,13 @@ pub(crate) fn candidates(q: &Problem) -> Candidates {
 pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     out.n = 0;
     let skip = frame_without_profiles(q);
+    if skip != 0.0 {
+        let sign = -skip;
+        let frame = if sign > 0.0 { *q } else { q.mirrored() };
+        if rest_to_rest(out, q, &frame, sign) {
+            return;
+        }
+    }
     if skip != 1.0 {
         families(out, q, q, 1.0, SAMPLES, true);
     }
@@ -709,6 +716,98 @@ pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     // the sampled search decides.
     families(out, q, q, 1.0, SAMPLES, false);
     families(out, q, &q.mirrored(), -1.0, SAMPLES, false);
+}
+
+/// The one extremal profile from rest to rest in frame `q` (Δp > 0 there; the other frame
+/// proved empty by [`frame_without_profiles`]) when the acceleration limits are symmetric,
+/// built in closed form and offered to `orig`; false when it does not apply or is not
+/// accepted (the families then search as usual).
+///
+/// From rest to rest with a_min = −a_max the families collapse onto one profile: `None` has
+/// A1² − A3² = 0, so A3 = −A1 and Δp = 2j·τ³ (τ = A1/j) grows with τ; `Acc0`'s and `Acc1`'s
+/// holds are non-negative only at |A3| = a_max (resp. |A1| = a_max), the boundary they share
+/// with `None` and `Acc0Acc1`; `Acc0Acc1` has equal holds h (its velocity equation), and
+/// Δp = vp·(vp/a_max + a_max/j) grows with the peak velocity vp = a_max·(h + a_max/j); a
+/// cruise needs both pulses (up to v_max and back, the only pulse shapes from and to rest) to
+/// fit into Δp. Each family's Δp is monotone in its parameter and they meet on their
+/// boundaries, so exactly one of these exists: a cruise when the two pulses to v_max cover at
+/// most Δp, else the plateau profile when Δp ≥ 2·a_max³/j² (the distance at which the peak
+/// acceleration reaches a_max), else `None`.
+fn rest_to_rest(out: &mut Candidates, orig: &Problem, q: &Problem, sign: f64) -> bool {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    let (j, a, v) = (l.j_max, l.a_max, l.v_max);
+    let d = f.p - s.p;
+    if !(s.v == 0.0 && s.a == 0.0 && f.v == 0.0 && f.a == 0.0 && l.a_min == -a && d > 0.0) {
+        return false;
+    }
+    // A pulse from rest to velocity w (and, mirrored, back): its ramp and hold [s].
+    let pulse = |w: f64| {
+        if w * j >= a * a {
+            (a / j, w / a - a / j)
+        } else {
+            ((w / j).sqrt(), 0.0)
+        }
+    };
+    let (r, h) = pulse(v);
+    // Both pulses to v and back cover v·(2r + h).
+    let both = v * (2.0 * r + h);
+    let (r, h, tc, reached) = if both <= d {
+        let reached = if h > 0.0 {
+            Reached::Acc0Acc1Vel
+        } else {
+            Reached::Vel
+        };
+        (r, h, (d - both) / v, reached)
+    } else if d >= 2.0 * a * a * a / (j * j) {
+        // vp²/a + vp·a/j = Δp, in its cancellation-free form.
+        let b = a / j;
+        let vp = 2.0 * d / (b + (b * b + 4.0 * d / a).sqrt());
+        (b, (vp / a - b).max(0.0), 0.0, Reached::Acc0Acc1)
+    } else {
+        // Ramps A/j, 2A/j, A/j: 2·j·τ³ = Δp. Of the peak and its two neighbouring f64 values,
+        // the one whose integrated end lies closest to the target (the root the residual
+        // search settles on).
+        let end = |pk: f64| {
+            let t = pk / j;
+            let s = integrate(integrate(integrate(s, j, t), -j, (pk + pk) / j), j, t);
+            (s.p - f.p).abs()
+        };
+        // On a tie the smaller peak, as the search in A3 = −peak breaks ties (towards its
+        // bracket's right end).
+        let pk = j * (d / (2.0 * j)).cbrt();
+        let lower = step_down(pk);
+        let mut best = (end(lower), lower);
+        for x in [pk, step_up(pk)] {
+            let e = end(x);
+            if e < best.0 {
+                best = (e, x);
+            }
+        }
+        (best.1 / j, 0.0, 0.0, Reached::None)
+    };
+    let mut ph = Main::new();
+    // Without a cruise the two middle ramps are one, as the families build it.
+    let middle = if tc > 0.0 {
+        ph.push(r, j) && ph.push(h, 0.0) && ph.push(r, -j) && ph.push(tc, 0.0) && ph.push(r, -j)
+    } else {
+        ph.push(r, j) && ph.push(h, 0.0) && ph.push(2.0 * r, -j)
+    };
+    let pushed = middle && ph.push(h, 0.0) && ph.push(r, j);
+    // (2r is exact: the middle ramp is the families' (A1 − A3)/j = 2A/j.)
+    if !pushed {
+        return false;
+    }
+    offer(out, orig, &ph, sign, reached);
+    out.n > 0
+}
+
+/// The neighbouring f64 values of a finite positive `x`.
+fn step_up(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() + 1)
+}
+
+fn step_down(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() - 1)
 }
 
 /// Multiple of ε·(position scale) allowed for the round-off of an integrated end position,
@@ -892,6 +991,62 @@ mod tests {
             }
         }
         assert_eq!(bad, 0);
+    }
+
+    #[test]
+    fn rest_to_rest_closed_form_is_the_one_profile_the_families_find() {
+        // With symmetric acceleration limits from rest to rest, `rest_to_rest` claims the one
+        // extremal profile: the families (closed form and sampled) must find just that one.
+        use rand::{RngExt, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let mut used = 0;
+        for case in 0..6000 {
+            let scale = 10f64.powi(rng.random_range(-2..3));
+            let a = scale * rng.random_range(0.01..20.0);
+            let lim = Limits1 {
+                v_max: scale * rng.random_range(0.01..20.0),
+                v_min: -scale * rng.random_range(0.01..20.0),
+                a_max: a,
+                a_min: -a,
+                j_max: scale * rng.random_range(0.01..100.0),
+            };
+            let p0 = rng.random_range(-100.0..100.0);
+            let dp = 10f64.powi(rng.random_range(-4..3)) * rng.random_range(-1.0..1.0);
+            let q = Problem {
+                start: rest(p0),
+                target: rest(p0 + dp),
+                lim,
+            };
+            let sign = -frame_without_profiles(&q);
+            if sign == 0.0 {
+                continue;
+            }
+            let frame = if sign > 0.0 { q } else { q.mirrored() };
+            let mut fast = Candidates::new();
+            if !rest_to_rest(&mut fast, &q, &frame, sign) {
+                continue;
+            }
+            used += 1;
+            assert_eq!(fast.n, 1);
+            let c = fast.items[0];
+            for searched in [candidates_n(&q, SAMPLES, true), candidates_sampled(&q)] {
+                assert_eq!(
+                    searched.n,
+                    1,
+                    "case {case}: {:?} in {q:?}",
+                    searched.as_slice()
+                );
+                let d = searched.items[0].duration;
+                assert!(
+                    (c.duration - d).abs() <= 1e-12 * d.max(1.0),
+                    "case {case}: {} vs {d} in {q:?}",
+                    c.duration
+                );
+                assert_eq!(c.phases.n, searched.items[0].phases.n, "case {case}");
+            }
+        }
+        assert!(used > 4000, "only {used} cases");
     }
 
     #[test]
