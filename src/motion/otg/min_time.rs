@@ -19,8 +19,12 @@ use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
 use crate::motion::state::State1;
 
-/// Most candidates kept for one DoF.
-pub(crate) const MAX_CANDIDATES: usize = 12;
+/// Most candidates kept for one DoF: at most five in the seeded random property runs (100 000
+/// cases of up to six DoFs, beyond the limits and asymmetric included), and one more than
+/// the five durations a DoF's reachable set can change at (its minimum and the ends of at most
+/// two blocked intervals, Berscheid & Kröger 2021) leaves room; a smaller list keeps the DoF
+/// plans cheap to copy.
+pub(crate) const MAX_CANDIDATES: usize = 8;
 /// Relative gap below which two candidate durations are the same profile [1].
 const SAME_DURATION_REL: f64 = 1e-12;
 /// A residual sample this small, relative to max(1, |Δp|), is taken as a root [1].

@@ -50,5 +50,11 @@ pub fn analyse1(start: State1, target: State1, limits: Limits1) -> Result<DofPla
         limits,
     }
     .validate(0)?;
-    DofPlan::new(start, target, limits).ok_or(OtgError::NoProfile { dof: 0 })
+    // Filled where it is returned: a plan is a few kB.
+    let mut plan = DofPlan::blank(target, limits);
+    if plan.fill(start, target, limits) {
+        Ok(plan)
+    } else {
+        Err(OtgError::NoProfile { dof: 0 })
+    }
 }
