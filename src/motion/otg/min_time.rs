@@ -12,7 +12,7 @@
 //! checks it end to end.
 
 use super::closed;
-use super::poly::{MAX_ROOTS, polish, roots_in};
+use super::poly::{MAX_ROOTS, polish, roots_in, secant_polish};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
 use super::profile::{Direction, Main, Reached, Shape, integrate};
 use super::pulse::pulse_shapes;
@@ -35,6 +35,9 @@ const NEAR_END_REL: f64 = 1e-6;
 /// Multiple of ε·Σ|cᵢ||x|ⁱ allowed as rounding when screening a domain end by a polynomial's
 /// value [1].
 const SCREEN_ERR: f64 = 256.0;
+/// Fraction of the root threshold (`ROOT_TINY_REL`) a secant-polished root's residual must
+/// be within: about the f64 resolution of the end position, as a bracket search reaches [1].
+const SECANT_TINY_REL: f64 = 1e-3;
 /// Relative slack when clamping a peak acceleration onto its limit [1].
 const PEAK_REL_TOL: f64 = 1e-12;
 
@@ -227,8 +230,12 @@ fn closed_roots_of(
         }
     }
     for &x in r.iter().filter(|&&x| keep(x)) {
-        // Refined within the sampled search's own bracket when it has one, so that both
-        // searches give the same f64 root (outputs stay byte-identical).
+        // Secant steps from the polynomial's root on the exact residual, when they settle.
+        if let Some(x) = secant_polish(x, lo, hi, tiny * SECANT_TINY_REL, f) {
+            found(x);
+            continue;
+        }
+        // Else refined within the sampled search's own bracket when it has one.
         if let Some((a, b)) = grid_bracket(x, lo, hi, ends)
             && let (Some(fa), Some(fb)) = (f(a), f(b))
             && fa != 0.0

@@ -314,6 +314,69 @@ fn canonical(x: f64, f: &impl Fn(f64) -> Option<f64>) -> f64 {
     x
 }
 
+/// First secant step of [`secant_polish`], relative to the interval scale [1].
+const SECANT_STEP_REL: f64 = 1e-8;
+/// Secant steps of [`secant_polish`] after the first (it converges in one or two).
+const SECANT_STEPS: usize = 3;
+/// Farthest a secant-polished root may move from the polynomial's, relative to the interval
+/// scale [1]: farther, it may have jumped to another root (a close pair), and the bracketing
+/// polish decides.
+const SECANT_MOVE_REL: f64 = 1e-6;
+
+/// The root of the exact residual `f` next to the polynomial root `r` on [lo, hi] by secant
+/// steps from r and a point beside it: the polynomial's root is already close (its expanded
+/// coefficients lose only a few digits), so one or two steps reach the f64 resolution, a
+/// third of the evaluations a bracket search needs. `None` when it does not settle within
+/// `tiny` of zero close to r (outside `f`'s domain, a close pair of roots, a touching root):
+/// the caller then polishes by bracketing.
+pub(crate) fn secant_polish(
+    r: f64,
+    lo: f64,
+    hi: f64,
+    tiny: f64,
+    f: &impl Fn(f64) -> Option<f64>,
+) -> Option<f64> {
+    if !(r >= lo && r <= hi) {
+        return None;
+    }
+    let scale = (hi - lo).max(r.abs()).max(f64::MIN_POSITIVE);
+    let f0 = f(r).filter(|y| y.is_finite())?;
+    if f0 == 0.0 {
+        return Some(r);
+    }
+    let h = SECANT_STEP_REL * scale;
+    let x1 = if r + h <= hi { r + h } else { r - h };
+    let f1 = f(x1).filter(|y| y.is_finite())?;
+    let (mut a, mut fa, mut b, mut fb) = (r, f0, x1, f1);
+    let mut best = if f1.abs() < f0.abs() {
+        (x1, f1)
+    } else {
+        (r, f0)
+    };
+    let far = SECANT_MOVE_REL * scale;
+    for _ in 0..SECANT_STEPS {
+        if fb == fa {
+            break;
+        }
+        let x = b - fb * (b - a) / (fb - fa);
+        if !(x >= lo && x <= hi && (x - r).abs() <= far) {
+            return None;
+        }
+        if x == a || x == b {
+            break;
+        }
+        let fx = f(x).filter(|y| y.is_finite())?;
+        if fx.abs() < best.1.abs() || (fx.abs() == best.1.abs() && x > best.0) {
+            best = (x, fx);
+        }
+        if fx == 0.0 {
+            break;
+        }
+        (a, fa, b, fb) = (b, fb, x, fx);
+    }
+    (best.1.abs() <= tiny).then_some(best.0)
+}
+
 /// The root of the exact residual `f` next to the polynomial root `r` on [lo, hi]:
 /// `Ok(Some(x))` when found, `Ok(None)` when `r` lies outside `f`'s domain (the polynomial
 /// extends past the family's valid phases: not a profile), `Err(())` when no sign change of
@@ -437,6 +500,25 @@ mod tests {
         assert!(roots(&[1.0, 0.0, 1.0], -3.0, 3.0).is_empty());
         let mut out = [0.0; MAX_ROOTS];
         assert!(roots_in(&[0.0, 0.0, 0.0], -1.0, 1.0, &mut out).is_none());
+    }
+
+    #[test]
+    fn secant_polish_settles_on_the_exact_residual_or_declines() {
+        // A nonlinear residual whose root is 1e-9 from the polynomial's: reached to the f64
+        // resolution.
+        let root = 0.7 + 1e-9;
+        let f = |x: f64| Some((x - root) * (1.0 + x * x));
+        let x = secant_polish(0.7, 0.0, 1.0, 1e-14, &f).unwrap();
+        assert!((x - root).abs() < 1e-15, "{x}");
+        // Outside the residual's domain, no root nearby, or a root too far away: declined.
+        let g = |x: f64| (x > 0.5).then_some(x);
+        assert_eq!(secant_polish(0.2, 0.0, 1.0, 1e-14, &g), None);
+        let h = |x: f64| Some(1.0 + x * x);
+        assert_eq!(secant_polish(0.2, 0.0, 1.0, 1e-14, &h), None);
+        let far = |x: f64| Some(x - 0.3);
+        assert_eq!(secant_polish(0.7, 0.0, 1.0, 1e-14, &far), None);
+        // Outside [lo, hi]: declined.
+        assert_eq!(secant_polish(1.5, 0.0, 1.0, 1e-14, &f), None);
     }
 
     #[test]
