@@ -14,7 +14,7 @@
 use super::closed;
 use super::poly::{MAX_ROOTS, polish, roots_in, secant_polish};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
-use super::profile::{Direction, Main, Reached, Shape, integrate};
+use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
 use crate::motion::state::State1;
@@ -177,6 +177,15 @@ fn abs_at_least(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
         (false, true) => (lo.max(r), hi),
         (false, false) => (1.0, 0.0),
     }
+}
+
+/// Whether the part of a plateau family's domain where its hold is non-negative
+/// ([`abs_at_least`]) is empty: then the family holds no profile, ends included. With
+/// r = √r2 > w (else the part is the whole domain), every x there has r2 − x² > r·w ≥ w² ≥
+/// 1e-9·scale2, and scale2 ≥ j·a_lim makes the hold (x² − r2)/(j·a_lim) < −1e-9·(1 + a_lim/j):
+/// far beyond the round-off [`hold`] forgives (1e-12·(1 + a_lim/j)).
+fn hold_free(valid: (f64, f64)) -> bool {
+    valid.0 > valid.1
 }
 
 /// The part of [lo, hi] with x² ≤ r2, widened (`None`'s peak √(k + A3²) stays within its
@@ -438,7 +447,6 @@ fn families(
     let dv = q.target.v - q.start.v;
     // A1² − A3² = K for the shapes without plateaus.
     let k = j * dv + (a0 * a0 - af * af) / 2.0;
-    let resid = |ph: &Main| ph.end_state(s0).p - dp;
     let resid5 = |f5: &Five| f5.end_p(s0) - dp;
     let tiny = ROOT_TINY_REL * dp.abs().max(1.0);
 
@@ -448,18 +456,40 @@ fn families(
     let seconds = pulse_shapes(l.v_max, 0.0, q.target.v, af, a_max, a_min, j);
     for p1 in firsts.iter().flatten() {
         for p2 in seconds.iter().flatten() {
+            // The two pulses joined, integrated as `Phases::end_state` integrates their phases
+            // (zero-length ones dropped), without building them: most cruises come out
+            // negative.
+            let seq = [
+                (p1.r1, p1.j1),
+                (p1.hold, 0.0),
+                (p1.r2, -p1.j1),
+                (p2.r1, p2.j1),
+                (p2.hold, 0.0),
+                (p2.r2, -p2.j1),
+            ];
+            let (mut st, mut a_ref, mut ok) = (s0, s0.a.abs(), true);
+            for (dt, jj) in seq {
+                if !(dt >= 0.0) || !dt.is_finite() {
+                    ok = false;
+                    break;
+                }
+                if dt > 0.0 {
+                    st = integrate(settle(st, jj, a_ref), jj, dt);
+                    a_ref = a_ref.max(st.a.abs());
+                }
+            }
+            if !ok {
+                continue;
+            }
+            let Some(tc) = hold(-(st.p - dp) / l.v_max, dp.abs() / l.v_max) else {
+                continue;
+            };
             let mut ph = Main::new();
             let mut tail = Main::new();
             if !(p1.push_into(&mut ph) && p2.push_into(&mut tail)) {
                 continue;
             }
-            let mut both = ph;
-            both.extend(&tail);
-            let tc = hold(-resid(&both) / l.v_max, dp.abs() / l.v_max);
-            if let Some(tc) = tc
-                && ph.push(tc, 0.0)
-                && ph.extend(&tail)
-            {
+            if ph.push(tc, 0.0) && ph.extend(&tail) {
                 let reached = match (p1.holds(), p2.holds()) {
                     (true, true) => Reached::Acc0Acc1Vel,
                     (true, false) => Reached::Acc0Vel,
@@ -587,26 +617,34 @@ fn families(
                 offer(out, orig, &f5.phases(), sign, Reached::Acc0);
             }
         };
-        let poly = closed::acc0(v0, a0, af, dv, dp, j, a_max);
+        // The hold h1 = (A3² − (a_max² − k))/(j·a_max) ≥ 0 where A3² ≥ a_max² − k.
+        let valid = abs_at_least(
+            a_min,
+            a3_hi,
+            a_max * a_max - k,
+            a_max * a_max + k.abs() + j * a_max,
+        );
+        // Where that part is empty, h1 < −1e-9·(1 + a_max/j) on the whole domain (see
+        // `hold_free`): no profile, and no polynomial to build.
+        let poly = if closed_form && hold_free(valid) {
+            [0.0; 5]
+        } else {
+            closed::acc0(v0, a0, af, dv, dp, j, a_max)
+        };
         if !(closed_form
-            && closed_roots(
-                &poly,
-                a_min,
-                a3_hi,
-                // The hold h1 ≥ 0 where A3² ≥ a_max² − k.
-                abs_at_least(
+            && (hold_free(valid)
+                || closed_roots(
+                    &poly,
                     a_min,
                     a3_hi,
-                    a_max * a_max - k,
-                    a_max * a_max + k.abs() + j * a_max,
-                ),
-                &sp,
-                tiny,
-                &f,
-                |x| poly_small(&poly, x, 2.0 * a_max * j * j * tiny),
-                |_| true,
-                &mut take,
-            ))
+                    valid,
+                    &sp,
+                    tiny,
+                    &f,
+                    |x| poly_small(&poly, x, 2.0 * a_max * j * j * tiny),
+                    |_| true,
+                    &mut take,
+                )))
         {
             for_each_root_n(a_min, a3_hi, &sp, tiny, samples, &f, &mut take);
         }
@@ -633,27 +671,33 @@ fn families(
                 offer(out, orig, &f5.phases(), sign, Reached::Acc1);
             }
         };
-        let poly = closed::acc1(v0, a0, af, dv, dp, j, a_min);
         let lo = a0.max(a_min);
+        // The hold h3 ≥ 0 where A1² ≥ a_min² + k (as for `Acc0`).
+        let valid = abs_at_least(
+            lo,
+            a_max,
+            a_min * a_min + k,
+            a_min * a_min + k.abs() - j * a_min,
+        );
+        let poly = if closed_form && hold_free(valid) {
+            [0.0; 5]
+        } else {
+            closed::acc1(v0, a0, af, dv, dp, j, a_min)
+        };
         if !(closed_form
-            && closed_roots(
-                &poly,
-                lo,
-                a_max,
-                // The hold h3 ≥ 0 where A1² ≥ a_min² + k.
-                abs_at_least(
+            && (hold_free(valid)
+                || closed_roots(
+                    &poly,
                     lo,
                     a_max,
-                    a_min * a_min + k,
-                    a_min * a_min + k.abs() - j * a_min,
-                ),
-                &sp,
-                tiny,
-                &f,
-                |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
-                |_| true,
-                &mut take,
-            ))
+                    valid,
+                    &sp,
+                    tiny,
+                    &f,
+                    |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
+                    |_| true,
+                    &mut take,
+                )))
         {
             for_each_root_n(lo, a_max, &sp, tiny, samples, &f, &mut take);
         }
