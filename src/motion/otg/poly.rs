@@ -143,37 +143,49 @@ const BERNSTEIN: [[[f64; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1] = {
 /// their convex hull, so the search would find nothing; most family polynomials are root-free
 /// on their domains, and this test costs a fraction of the search.
 fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
+    // One copy per degree: with the length a constant, the loops unroll.
+    match n {
+        3 => root_free_n::<3>(c, lo, hi),
+        4 => root_free_n::<4>(c, lo, hi),
+        5 => root_free_n::<5>(c, lo, hi),
+        _ => false,
+    }
+}
+
+/// [`root_free`] for `N` coefficients.
+#[inline(always)]
+fn root_free_n<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> bool {
     let w = hi - lo;
-    if !(w > 0.0) || n > MAX_DEGREE + 1 {
+    if !(w > 0.0) {
         return false;
     }
     // q(u) = p(lo + w·u): Taylor shift by lo (repeated synthetic division), then scale by wⁱ.
-    let mut q = *c;
-    for i in 0..n {
-        for k in (i..n - 1).rev() {
+    let mut q = [0.0; N];
+    q.copy_from_slice(&c[..N]);
+    for i in 0..N {
+        for k in (i..N - 1).rev() {
             q[k] += lo * q[k + 1];
         }
     }
     let mut s = 1.0;
-    for qi in q.iter_mut().take(n) {
+    for qi in q.iter_mut() {
         *qi *= s;
         s *= w;
     }
     let r = lo.abs().max(hi.abs());
     let (mut m, mut ri) = (0.0, 1.0);
-    for &ci in c.iter().take(n) {
+    for &ci in c.iter().take(N) {
         m += ci.abs() * ri;
         ri *= r;
     }
     let margin = ROOT_FREE_MARGIN * f64::EPSILON * m;
-    // Bernstein coefficients of degree d = n − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
-    let d = n - 1;
-    let ratio = &BERNSTEIN[d];
+    // Bernstein coefficients of degree d = N − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
+    let ratio = &BERNSTEIN[N - 1];
     let mut sign = 0.0;
-    for k in 0..=d {
+    for k in 0..N {
         let mut b = 0.0;
-        for (i, &qi) in q.iter().enumerate().take(k + 1) {
-            b += ratio[k][i] * qi;
+        for i in 0..=k {
+            b += ratio[k][i] * q[i];
         }
         if !(b.abs() > margin) {
             return false;
