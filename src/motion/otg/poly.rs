@@ -31,7 +31,7 @@ type Coeffs = [f64; MAX_DEGREE + 1];
 
 /// p(x) and an error bound of its evaluation; `n` is the number of coefficients. The zero
 /// padding above them leaves p and the bound exactly as a Horner loop over the n would.
-#[inline(always)]
+#[cfg(test)]
 fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
     let (mut p, mut m) = (0.0f64, 0.0f64);
     for &ci in c.iter().rev() {
@@ -39,6 +39,17 @@ fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
         m = m * x.abs() + ci.abs();
     }
     (p, m * f64::EPSILON * (2 * n) as f64)
+}
+
+/// [`eval`] of the first `N` coefficients (the rest zero): the same values, fewer steps.
+#[inline(always)]
+fn eval_n<const N: usize>(c: &Coeffs, x: f64) -> (f64, f64) {
+    let (mut p, mut m) = (0.0f64, 0.0f64);
+    for &ci in c[..N].iter().rev() {
+        p = p * x + ci;
+        m = m * x.abs() + ci.abs();
+    }
+    (p, m * f64::EPSILON * (2 * N) as f64)
 }
 
 fn derivative(c: &Coeffs) -> Coeffs {
@@ -49,10 +60,10 @@ fn derivative(c: &Coeffs) -> Coeffs {
     d
 }
 
-/// The root of p on [a, b] where p(a), p(b) differ in sign and p is monotone.
-fn bracketed(
+/// The root of p (`N` coefficients) on [a, b] where p(a), p(b) differ in sign and p is
+/// monotone; `d` is p′.
+fn bracketed<const N: usize>(
     c: &Coeffs,
-    n: usize,
     d: &Coeffs,
     mut a: f64,
     mut pa: f64,
@@ -65,7 +76,7 @@ fn bracketed(
         x = 0.5 * (a + b);
     }
     for _ in 0..NEWTON_ITER {
-        let (px, err) = eval(c, n, x);
+        let (px, err) = eval_n::<N>(c, x);
         if px.abs() <= err {
             return x;
         }
@@ -74,7 +85,8 @@ fn bracketed(
         } else {
             b = x;
         }
-        let (dx, _) = eval(d, n - 1, x);
+        // p′ has N − 1 coefficients; its zero N-th leaves the value unchanged.
+        let (dx, _) = eval_n::<N>(d, x);
         let mut nx = x - px / dx;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
@@ -142,6 +154,7 @@ const BERNSTEIN: [[[f64; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1] = {
 /// Bernstein coefficients there all share one sign, by a margin beyond round-off. p lies in
 /// their convex hull, so the search would find nothing; most family polynomials are root-free
 /// on their domains, and this test costs a fraction of the search.
+#[cfg(test)]
 fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
     // One copy per degree: with the length a constant, the loops unroll.
     match n {
@@ -228,7 +241,23 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
         }
         _ => {}
     }
-    if root_free(c, n, lo, hi) {
+    match n {
+        3 => roots_n::<3>(c, lo, hi, out),
+        4 => roots_n::<4>(c, lo, hi, out),
+        _ => roots_n::<5>(c, lo, hi, out),
+    }
+}
+
+/// [`roots_fixed`] for a polynomial of exactly `N` ≥ 3 coefficients (one copy per degree, so
+/// the evaluations unroll).
+#[inline(always)]
+fn roots_n<const N: usize>(
+    c: &Coeffs,
+    lo: f64,
+    hi: f64,
+    out: &mut [f64; MAX_ROOTS],
+) -> Option<usize> {
+    if root_free_n::<N>(c, lo, hi) {
         return Some(0);
     }
     let d = derivative(c);
@@ -247,17 +276,17 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
         }
     };
     // Each point's value is needed by both windows beside it: evaluate once.
-    let (mut pa, mut ea) = eval(c, n, pts[0]);
+    let (mut pa, mut ea) = eval_n::<N>(c, pts[0]);
     for i in 0..pts.len() - 1 {
         let (a, b) = (pts[i], pts[i + 1]);
-        let (pb, eb) = eval(c, n, b);
+        let (pb, eb) = eval_n::<N>(c, b);
         // A critical point (not the interval ends) with |p| within its error: a double root.
         if pa == 0.0 || (i > 0 && pa.abs() <= TOUCH_ERR * ea) {
             push(a, out);
         } else if pb != 0.0 && (pa < 0.0) != (pb < 0.0) {
-            let x = match quadratic_root(c, n, a, b) {
+            let x = match quadratic_root(c, N, a, b) {
                 Some(x) => x,
-                None => bracketed(c, n, &d, a, pa, b, pb),
+                None => bracketed::<N>(c, &d, a, pa, b, pb),
             };
             push(x, out);
         }
