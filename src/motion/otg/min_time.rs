@@ -38,6 +38,9 @@ const SCREEN_ERR: f64 = 256.0;
 /// Fraction of the root threshold (`ROOT_TINY_REL`) a secant-polished root's residual must
 /// be within: about the f64 resolution of the end position, as a bracket search reaches [1].
 const SECANT_TINY_REL: f64 = 1e-3;
+/// Margin, relative to the velocity scale, by which a family's every profile must overshoot
+/// the velocity limit before its search is skipped [1].
+const VEL_SKIP_REL: f64 = 1e-9;
 /// Relative slack when clamping a peak acceleration onto its limit [1].
 const PEAK_REL_TOL: f64 = 1e-12;
 
@@ -180,7 +183,9 @@ fn abs_at_least(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
 }
 
 /// Whether the part of a plateau family's domain where its hold is non-negative
-/// ([`abs_at_least`]) is empty: then the family holds no profile, ends included. With
+/// ([`abs_at_least`]) and its velocity peak does not overshoot v_max by more than the
+/// margin is empty: then the family holds no profile, ends included (an overshooting profile
+/// fails the end-to-end check at its peak; a negative hold is not built). For the hold: with
 /// r = √r2 > w (else the part is the whole domain), every x there has r2 − x² > r·w ≥ w² ≥
 /// 1e-9·scale2, and scale2 ≥ j·a_lim makes the hold (x² − r2)/(j·a_lim) < −1e-9·(1 + a_lim/j):
 /// far beyond the round-off [`hold`] forgives (1e-12·(1 + a_lim/j)).
@@ -449,6 +454,13 @@ fn families(
     let k = j * dv + (a0 * a0 - af * af) / 2.0;
     let resid5 = |f5: &Five| f5.end_p(s0) - dp;
     let tiny = ROOT_TINY_REL * dp.abs().max(1.0);
+    // The overshoot of v_max [·/s] beyond which a profile is certainly rejected (the
+    // end-to-end check allows 1e-11 of the band, plus round-off of these formulas).
+    let vel_margin = VEL_SKIP_REL
+        * (1.0
+            + q.start.v.abs()
+            + (l.v_max - l.v_min)
+            + (2.0 * a_max * a_max + a0 * a0) / (2.0 * j));
 
     // Cruise at the velocity limit (Vel, Acc0Vel, Acc1Vel, Acc0Acc1Vel), with either shape of
     // each pulse: the slower shape may cover the distance that makes the cruise shorter.
@@ -618,12 +630,18 @@ fn families(
             }
         };
         // The hold h1 = (A3² − (a_max² − k))/(j·a_max) ≥ 0 where A3² ≥ a_max² − k.
-        let valid = abs_at_least(
+        let mut valid = abs_at_least(
             a_min,
             a3_hi,
             a_max * a_max - k,
             a_max * a_max + k.abs() + j * a_max,
         );
+        // With A3 < 0 the velocity peaks where the ramp from a_max crosses zero, at
+        // v0 + (2·a_max² − a0²)/(2j) + (A3² − (a_max² − k))/j: beyond v_max by more than the
+        // margin for A3 below −√b.
+        let b = (a_max * a_max - k) + j * (l.v_max - v0) - (2.0 * a_max * a_max - a0 * a0) / 2.0
+            + j * vel_margin;
+        valid.0 = valid.0.max(if b >= 0.0 { -b.sqrt() } else { 0.0 });
         // Where that part is empty, h1 < −1e-9·(1 + a_max/j) on the whole domain (see
         // `hold_free`): no profile, and no polynomial to build.
         let poly = if closed_form && hold_free(valid) {
@@ -673,12 +691,16 @@ fn families(
         };
         let lo = a0.max(a_min);
         // The hold h3 ≥ 0 where A1² ≥ a_min² + k (as for `Acc0`).
-        let valid = abs_at_least(
+        let mut valid = abs_at_least(
             lo,
             a_max,
             a_min * a_min + k,
             a_min * a_min + k.abs() - j * a_min,
         );
+        // With A1 > 0 the velocity peaks where the ramp from A1 crosses zero, at
+        // v0 + (2·A1² − a0²)/(2j): beyond v_max by more than the margin for A1 above √b.
+        let b = j * (l.v_max - v0) + a0 * a0 / 2.0 + j * vel_margin;
+        valid.1 = valid.1.min(if b >= 0.0 { b.sqrt() } else { 0.0 });
         let poly = if closed_form && hold_free(valid) {
             [0.0; 5]
         } else {
@@ -704,10 +726,16 @@ fn families(
     }
 
     // Acc0Acc1: both plateaus; the velocity equation is linear in the holds.
-    if af >= a_min {
-        let rest = dv - (2.0 * a_max * a_max - 2.0 * a_min * a_min - a0 * a0 + af * af) / (2.0 * j);
-        let lo = (rest / a_max).max(0.0);
-        let hi = (l.v_max - q.start.v - (2.0 * a_max * a_max - a0 * a0) / (2.0 * j)) / a_max;
+    let rest = dv - (2.0 * a_max * a_max - 2.0 * a_min * a_min - a0 * a0 + af * af) / (2.0 * j);
+    let lo = (rest / a_max).max(0.0);
+    // The velocity peaks where the ramp from a_max to a_min crosses zero, at
+    // v0 + (2·a_max² − a0²)/(2j) + a_max·h1: within v_max only for h1 ≤ hi.
+    let hi = (l.v_max - q.start.v - (2.0 * a_max * a_max - a0 * a0) / (2.0 * j)) / a_max;
+    // Every hold h1 ≥ lo > hi then overshoots v_max by at least a_max·(lo − hi) inside that
+    // ramp, where the end-to-end check looks (its tolerance, 1e-11 of the band, is far below
+    // this margin): no profile.
+    let overshoot = a_max * (lo - hi) > vel_margin;
+    if af >= a_min && !(closed_form && overshoot) {
         let build = |h1: f64| {
             let h3 = hold((rest - a_max * h1) / a_min, h1 - a_min / j)?;
             uddu(a0, a_max, h1, a_min, h3, af, j)
