@@ -12,15 +12,19 @@
 //! checks it end to end.
 
 use super::closed;
-use super::poly::{MAX_ROOTS, polish, roots_in};
+use super::poly::{MAX_ROOTS, polish, roots_in, secant_polish};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
-use super::profile::{Direction, Main, Reached, Shape, integrate};
+use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::pulse_shapes;
 use super::roots::{DENSE_SAMPLES, SAMPLES, for_each_root_n, refine};
 use crate::motion::state::State1;
 
-/// Most candidates kept for one DoF.
-pub(crate) const MAX_CANDIDATES: usize = 12;
+/// Most candidates kept for one DoF: at most five in the seeded random property runs (100 000
+/// cases of up to six DoFs, beyond the limits and asymmetric included), and one more than
+/// the five durations a DoF's reachable set can change at (its minimum and the ends of at most
+/// two blocked intervals, Berscheid & Kröger 2021) leaves room; a smaller list keeps the DoF
+/// plans cheap to copy.
+pub(crate) const MAX_CANDIDATES: usize = 8;
 /// Relative gap below which two candidate durations are the same profile [1].
 const SAME_DURATION_REL: f64 = 1e-12;
 /// A residual sample this small, relative to max(1, |Δp|), is taken as a root [1].
@@ -31,6 +35,12 @@ const NEAR_END_REL: f64 = 1e-6;
 /// Multiple of ε·Σ|cᵢ||x|ⁱ allowed as rounding when screening a domain end by a polynomial's
 /// value [1].
 const SCREEN_ERR: f64 = 256.0;
+/// Fraction of the root threshold (`ROOT_TINY_REL`) a secant-polished root's residual must
+/// be within: about the f64 resolution of the end position, as a bracket search reaches [1].
+const SECANT_TINY_REL: f64 = 1e-3;
+/// Margin, relative to the velocity scale, by which a family's every profile must overshoot
+/// the velocity limit before its search is skipped [1].
+const VEL_SKIP_REL: f64 = 1e-9;
 /// Relative slack when clamping a peak acceleration onto its limit [1].
 const PEAK_REL_TOL: f64 = 1e-12;
 
@@ -172,6 +182,17 @@ fn abs_at_least(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
     }
 }
 
+/// Whether the part of a plateau family's domain where its hold is non-negative
+/// ([`abs_at_least`]) and its velocity peak does not overshoot v_max by more than the
+/// margin is empty: then the family holds no profile, ends included (an overshooting profile
+/// fails the end-to-end check at its peak; a negative hold is not built). For the hold: with
+/// r = √r2 > w (else the part is the whole domain), every x there has r2 − x² > r·w ≥ w² ≥
+/// 1e-9·scale2, and scale2 ≥ j·a_lim makes the hold (x² − r2)/(j·a_lim) < −1e-9·(1 + a_lim/j):
+/// far beyond the round-off [`hold`] forgives (1e-12·(1 + a_lim/j)).
+fn hold_free(valid: (f64, f64)) -> bool {
+    valid.0 > valid.1
+}
+
 /// The part of [lo, hi] with x² ≤ r2, widened (`None`'s peak √(k + A3²) stays within its
 /// limits only there).
 fn abs_at_most(lo: f64, hi: f64, r2: f64, scale2: f64) -> (f64, f64) {
@@ -223,8 +244,12 @@ fn closed_roots_of(
         }
     }
     for &x in r.iter().filter(|&&x| keep(x)) {
-        // Refined within the sampled search's own bracket when it has one, so that both
-        // searches give the same f64 root (outputs stay byte-identical).
+        // Secant steps from the polynomial's root on the exact residual, when they settle.
+        if let Some(x) = secant_polish(x, lo, hi, tiny * SECANT_TINY_REL, f) {
+            found(x);
+            continue;
+        }
+        // Else refined within the sampled search's own bracket when it has one.
         if let Some((a, b)) = grid_bracket(x, lo, hi, ends)
             && let (Some(fa), Some(fb)) = (f(a), f(b))
             && fa != 0.0
@@ -427,9 +452,15 @@ fn families(
     let dv = q.target.v - q.start.v;
     // A1² − A3² = K for the shapes without plateaus.
     let k = j * dv + (a0 * a0 - af * af) / 2.0;
-    let resid = |ph: &Main| ph.end_state(s0).p - dp;
     let resid5 = |f5: &Five| f5.end_p(s0) - dp;
     let tiny = ROOT_TINY_REL * dp.abs().max(1.0);
+    // The overshoot of v_max [·/s] beyond which a profile is certainly rejected (the
+    // end-to-end check allows 1e-11 of the band, plus round-off of these formulas).
+    let vel_margin = VEL_SKIP_REL
+        * (1.0
+            + q.start.v.abs()
+            + (l.v_max - l.v_min)
+            + (2.0 * a_max * a_max + a0 * a0) / (2.0 * j));
 
     // Cruise at the velocity limit (Vel, Acc0Vel, Acc1Vel, Acc0Acc1Vel), with either shape of
     // each pulse: the slower shape may cover the distance that makes the cruise shorter.
@@ -437,18 +468,40 @@ fn families(
     let seconds = pulse_shapes(l.v_max, 0.0, q.target.v, af, a_max, a_min, j);
     for p1 in firsts.iter().flatten() {
         for p2 in seconds.iter().flatten() {
+            // The two pulses joined, integrated as `Phases::end_state` integrates their phases
+            // (zero-length ones dropped), without building them: most cruises come out
+            // negative.
+            let seq = [
+                (p1.r1, p1.j1),
+                (p1.hold, 0.0),
+                (p1.r2, -p1.j1),
+                (p2.r1, p2.j1),
+                (p2.hold, 0.0),
+                (p2.r2, -p2.j1),
+            ];
+            let (mut st, mut a_ref, mut ok) = (s0, s0.a.abs(), true);
+            for (dt, jj) in seq {
+                if !(dt >= 0.0) || !dt.is_finite() {
+                    ok = false;
+                    break;
+                }
+                if dt > 0.0 {
+                    st = integrate(settle(st, jj, a_ref), jj, dt);
+                    a_ref = a_ref.max(st.a.abs());
+                }
+            }
+            if !ok {
+                continue;
+            }
+            let Some(tc) = hold(-(st.p - dp) / l.v_max, dp.abs() / l.v_max) else {
+                continue;
+            };
             let mut ph = Main::new();
             let mut tail = Main::new();
             if !(p1.push_into(&mut ph) && p2.push_into(&mut tail)) {
                 continue;
             }
-            let mut both = ph;
-            both.extend(&tail);
-            let tc = hold(-resid(&both) / l.v_max, dp.abs() / l.v_max);
-            if let Some(tc) = tc
-                && ph.push(tc, 0.0)
-                && ph.extend(&tail)
-            {
+            if ph.push(tc, 0.0) && ph.extend(&tail) {
                 let reached = match (p1.holds(), p2.holds()) {
                     (true, true) => Reached::Acc0Acc1Vel,
                     (true, false) => Reached::Acc0Vel,
@@ -576,26 +629,40 @@ fn families(
                 offer(out, orig, &f5.phases(), sign, Reached::Acc0);
             }
         };
-        let poly = closed::acc0(v0, a0, af, dv, dp, j, a_max);
+        // The hold h1 = (A3² − (a_max² − k))/(j·a_max) ≥ 0 where A3² ≥ a_max² − k.
+        let mut valid = abs_at_least(
+            a_min,
+            a3_hi,
+            a_max * a_max - k,
+            a_max * a_max + k.abs() + j * a_max,
+        );
+        // With A3 < 0 the velocity peaks where the ramp from a_max crosses zero, at
+        // v0 + (2·a_max² − a0²)/(2j) + (A3² − (a_max² − k))/j: beyond v_max by more than the
+        // margin for A3 below −√b.
+        let b = (a_max * a_max - k) + j * (l.v_max - v0) - (2.0 * a_max * a_max - a0 * a0) / 2.0
+            + j * vel_margin;
+        valid.0 = valid.0.max(if b >= 0.0 { -b.sqrt() } else { 0.0 });
+        // Where that part is empty, h1 < −1e-9·(1 + a_max/j) on the whole domain (see
+        // `hold_free`): no profile, and no polynomial to build.
+        let poly = if closed_form && hold_free(valid) {
+            [0.0; 5]
+        } else {
+            closed::acc0(v0, a0, af, dv, dp, j, a_max)
+        };
         if !(closed_form
-            && closed_roots(
-                &poly,
-                a_min,
-                a3_hi,
-                // The hold h1 ≥ 0 where A3² ≥ a_max² − k.
-                abs_at_least(
+            && (hold_free(valid)
+                || closed_roots(
+                    &poly,
                     a_min,
                     a3_hi,
-                    a_max * a_max - k,
-                    a_max * a_max + k.abs() + j * a_max,
-                ),
-                &sp,
-                tiny,
-                &f,
-                |x| poly_small(&poly, x, 2.0 * a_max * j * j * tiny),
-                |_| true,
-                &mut take,
-            ))
+                    valid,
+                    &sp,
+                    tiny,
+                    &f,
+                    |x| poly_small(&poly, x, 2.0 * a_max * j * j * tiny),
+                    |_| true,
+                    &mut take,
+                )))
         {
             for_each_root_n(a_min, a3_hi, &sp, tiny, samples, &f, &mut take);
         }
@@ -622,37 +689,53 @@ fn families(
                 offer(out, orig, &f5.phases(), sign, Reached::Acc1);
             }
         };
-        let poly = closed::acc1(v0, a0, af, dv, dp, j, a_min);
         let lo = a0.max(a_min);
+        // The hold h3 ≥ 0 where A1² ≥ a_min² + k (as for `Acc0`).
+        let mut valid = abs_at_least(
+            lo,
+            a_max,
+            a_min * a_min + k,
+            a_min * a_min + k.abs() - j * a_min,
+        );
+        // With A1 > 0 the velocity peaks where the ramp from A1 crosses zero, at
+        // v0 + (2·A1² − a0²)/(2j): beyond v_max by more than the margin for A1 above √b.
+        let b = j * (l.v_max - v0) + a0 * a0 / 2.0 + j * vel_margin;
+        valid.1 = valid.1.min(if b >= 0.0 { b.sqrt() } else { 0.0 });
+        let poly = if closed_form && hold_free(valid) {
+            [0.0; 5]
+        } else {
+            closed::acc1(v0, a0, af, dv, dp, j, a_min)
+        };
         if !(closed_form
-            && closed_roots(
-                &poly,
-                lo,
-                a_max,
-                // The hold h3 ≥ 0 where A1² ≥ a_min² + k.
-                abs_at_least(
+            && (hold_free(valid)
+                || closed_roots(
+                    &poly,
                     lo,
                     a_max,
-                    a_min * a_min + k,
-                    a_min * a_min + k.abs() - j * a_min,
-                ),
-                &sp,
-                tiny,
-                &f,
-                |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
-                |_| true,
-                &mut take,
-            ))
+                    valid,
+                    &sp,
+                    tiny,
+                    &f,
+                    |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
+                    |_| true,
+                    &mut take,
+                )))
         {
             for_each_root_n(lo, a_max, &sp, tiny, samples, &f, &mut take);
         }
     }
 
     // Acc0Acc1: both plateaus; the velocity equation is linear in the holds.
-    if af >= a_min {
-        let rest = dv - (2.0 * a_max * a_max - 2.0 * a_min * a_min - a0 * a0 + af * af) / (2.0 * j);
-        let lo = (rest / a_max).max(0.0);
-        let hi = (l.v_max - q.start.v - (2.0 * a_max * a_max - a0 * a0) / (2.0 * j)) / a_max;
+    let rest = dv - (2.0 * a_max * a_max - 2.0 * a_min * a_min - a0 * a0 + af * af) / (2.0 * j);
+    let lo = (rest / a_max).max(0.0);
+    // The velocity peaks where the ramp from a_max to a_min crosses zero, at
+    // v0 + (2·a_max² − a0²)/(2j) + a_max·h1: within v_max only for h1 ≤ hi.
+    let hi = (l.v_max - q.start.v - (2.0 * a_max * a_max - a0 * a0) / (2.0 * j)) / a_max;
+    // Every hold h1 ≥ lo > hi then overshoots v_max by at least a_max·(lo − hi) inside that
+    // ramp, where the end-to-end check looks (its tolerance, 1e-11 of the band, is far below
+    // this margin): no profile.
+    let overshoot = a_max * (lo - hi) > vel_margin;
+    if af >= a_min && !(closed_form && overshoot) {
         let build = |h1: f64| {
             let h3 = hold((rest - a_max * h1) / a_min, h1 - a_min / j)?;
             uddu(a0, a_max, h1, a_min, h3, af, j)
@@ -696,6 +779,13 @@ pub(crate) fn candidates(q: &Problem) -> Candidates {
 pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     out.n = 0;
     let skip = frame_without_profiles(q);
+    if skip != 0.0 {
+        let sign = -skip;
+        let frame = if sign > 0.0 { *q } else { q.mirrored() };
+        if rest_to_rest(out, q, &frame, sign) {
+            return;
+        }
+    }
     if skip != 1.0 {
         families(out, q, q, 1.0, SAMPLES, true);
     }
@@ -709,6 +799,98 @@ pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     // the sampled search decides.
     families(out, q, q, 1.0, SAMPLES, false);
     families(out, q, &q.mirrored(), -1.0, SAMPLES, false);
+}
+
+/// The one extremal profile from rest to rest in frame `q` (Δp > 0 there; the other frame
+/// proved empty by [`frame_without_profiles`]) when the acceleration limits are symmetric,
+/// built in closed form and offered to `orig`; false when it does not apply or is not
+/// accepted (the families then search as usual).
+///
+/// From rest to rest with a_min = −a_max the families collapse onto one profile: `None` has
+/// A1² − A3² = 0, so A3 = −A1 and Δp = 2j·τ³ (τ = A1/j) grows with τ; `Acc0`'s and `Acc1`'s
+/// holds are non-negative only at |A3| = a_max (resp. |A1| = a_max), the boundary they share
+/// with `None` and `Acc0Acc1`; `Acc0Acc1` has equal holds h (its velocity equation), and
+/// Δp = vp·(vp/a_max + a_max/j) grows with the peak velocity vp = a_max·(h + a_max/j); a
+/// cruise needs both pulses (up to v_max and back, the only pulse shapes from and to rest) to
+/// fit into Δp. Each family's Δp is monotone in its parameter and they meet on their
+/// boundaries, so exactly one of these exists: a cruise when the two pulses to v_max cover at
+/// most Δp, else the plateau profile when Δp ≥ 2·a_max³/j² (the distance at which the peak
+/// acceleration reaches a_max), else `None`.
+fn rest_to_rest(out: &mut Candidates, orig: &Problem, q: &Problem, sign: f64) -> bool {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    let (j, a, v) = (l.j_max, l.a_max, l.v_max);
+    let d = f.p - s.p;
+    if !(s.v == 0.0 && s.a == 0.0 && f.v == 0.0 && f.a == 0.0 && l.a_min == -a && d > 0.0) {
+        return false;
+    }
+    // A pulse from rest to velocity w (and, mirrored, back): its ramp and hold [s].
+    let pulse = |w: f64| {
+        if w * j >= a * a {
+            (a / j, w / a - a / j)
+        } else {
+            ((w / j).sqrt(), 0.0)
+        }
+    };
+    let (r, h) = pulse(v);
+    // Both pulses to v and back cover v·(2r + h).
+    let both = v * (2.0 * r + h);
+    let (r, h, tc, reached) = if both <= d {
+        let reached = if h > 0.0 {
+            Reached::Acc0Acc1Vel
+        } else {
+            Reached::Vel
+        };
+        (r, h, (d - both) / v, reached)
+    } else if d >= 2.0 * a * a * a / (j * j) {
+        // vp²/a + vp·a/j = Δp, in its cancellation-free form.
+        let b = a / j;
+        let vp = 2.0 * d / (b + (b * b + 4.0 * d / a).sqrt());
+        (b, (vp / a - b).max(0.0), 0.0, Reached::Acc0Acc1)
+    } else {
+        // Ramps A/j, 2A/j, A/j: 2·j·τ³ = Δp. Of the peak and its two neighbouring f64 values,
+        // the one whose integrated end lies closest to the target (the root the residual
+        // search settles on).
+        let end = |pk: f64| {
+            let t = pk / j;
+            let s = integrate(integrate(integrate(s, j, t), -j, (pk + pk) / j), j, t);
+            (s.p - f.p).abs()
+        };
+        // On a tie the smaller peak, as the search in A3 = −peak breaks ties (towards its
+        // bracket's right end).
+        let pk = j * (d / (2.0 * j)).cbrt();
+        let lower = step_down(pk);
+        let mut best = (end(lower), lower);
+        for x in [pk, step_up(pk)] {
+            let e = end(x);
+            if e < best.0 {
+                best = (e, x);
+            }
+        }
+        (best.1 / j, 0.0, 0.0, Reached::None)
+    };
+    let mut ph = Main::new();
+    // Without a cruise the two middle ramps are one, as the families build it.
+    let middle = if tc > 0.0 {
+        ph.push(r, j) && ph.push(h, 0.0) && ph.push(r, -j) && ph.push(tc, 0.0) && ph.push(r, -j)
+    } else {
+        ph.push(r, j) && ph.push(h, 0.0) && ph.push(2.0 * r, -j)
+    };
+    let pushed = middle && ph.push(h, 0.0) && ph.push(r, j);
+    // (2r is exact: the middle ramp is the families' (A1 − A3)/j = 2A/j.)
+    if !pushed {
+        return false;
+    }
+    offer(out, orig, &ph, sign, reached);
+    out.n > 0
+}
+
+/// The neighbouring f64 values of a finite positive `x`.
+fn step_up(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() + 1)
+}
+
+fn step_down(x: f64) -> f64 {
+    f64::from_bits(x.to_bits() - 1)
 }
 
 /// Multiple of ε·(position scale) allowed for the round-off of an integrated end position,
@@ -892,6 +1074,62 @@ mod tests {
             }
         }
         assert_eq!(bad, 0);
+    }
+
+    #[test]
+    fn rest_to_rest_closed_form_is_the_one_profile_the_families_find() {
+        // With symmetric acceleration limits from rest to rest, `rest_to_rest` claims the one
+        // extremal profile: the families (closed form and sampled) must find just that one.
+        use rand::{RngExt, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(17);
+        let mut used = 0;
+        for case in 0..6000 {
+            let scale = 10f64.powi(rng.random_range(-2..3));
+            let a = scale * rng.random_range(0.01..20.0);
+            let lim = Limits1 {
+                v_max: scale * rng.random_range(0.01..20.0),
+                v_min: -scale * rng.random_range(0.01..20.0),
+                a_max: a,
+                a_min: -a,
+                j_max: scale * rng.random_range(0.01..100.0),
+            };
+            let p0 = rng.random_range(-100.0..100.0);
+            let dp = 10f64.powi(rng.random_range(-4..3)) * rng.random_range(-1.0..1.0);
+            let q = Problem {
+                start: rest(p0),
+                target: rest(p0 + dp),
+                lim,
+            };
+            let sign = -frame_without_profiles(&q);
+            if sign == 0.0 {
+                continue;
+            }
+            let frame = if sign > 0.0 { q } else { q.mirrored() };
+            let mut fast = Candidates::new();
+            if !rest_to_rest(&mut fast, &q, &frame, sign) {
+                continue;
+            }
+            used += 1;
+            assert_eq!(fast.n, 1);
+            let c = fast.items[0];
+            for searched in [candidates_n(&q, SAMPLES, true), candidates_sampled(&q)] {
+                assert_eq!(
+                    searched.n,
+                    1,
+                    "case {case}: {:?} in {q:?}",
+                    searched.as_slice()
+                );
+                let d = searched.items[0].duration;
+                assert!(
+                    (c.duration - d).abs() <= 1e-12 * d.max(1.0),
+                    "case {case}: {} vs {d} in {q:?}",
+                    c.duration
+                );
+                assert_eq!(c.phases.n, searched.items[0].phases.n, "case {case}");
+            }
+        }
+        assert!(used > 4000, "only {used} cases");
     }
 
     #[test]

@@ -31,7 +31,7 @@ type Coeffs = [f64; MAX_DEGREE + 1];
 
 /// p(x) and an error bound of its evaluation; `n` is the number of coefficients. The zero
 /// padding above them leaves p and the bound exactly as a Horner loop over the n would.
-#[inline(always)]
+#[cfg(test)]
 fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
     let (mut p, mut m) = (0.0f64, 0.0f64);
     for &ci in c.iter().rev() {
@@ -39,6 +39,17 @@ fn eval(c: &Coeffs, n: usize, x: f64) -> (f64, f64) {
         m = m * x.abs() + ci.abs();
     }
     (p, m * f64::EPSILON * (2 * n) as f64)
+}
+
+/// [`eval`] of the first `N` coefficients (the rest zero): the same values, fewer steps.
+#[inline(always)]
+fn eval_n<const N: usize>(c: &Coeffs, x: f64) -> (f64, f64) {
+    let (mut p, mut m) = (0.0f64, 0.0f64);
+    for &ci in c[..N].iter().rev() {
+        p = p * x + ci;
+        m = m * x.abs() + ci.abs();
+    }
+    (p, m * f64::EPSILON * (2 * N) as f64)
 }
 
 fn derivative(c: &Coeffs) -> Coeffs {
@@ -49,10 +60,10 @@ fn derivative(c: &Coeffs) -> Coeffs {
     d
 }
 
-/// The root of p on [a, b] where p(a), p(b) differ in sign and p is monotone.
-fn bracketed(
+/// The root of p (`N` coefficients) on [a, b] where p(a), p(b) differ in sign and p is
+/// monotone; `d` is p′.
+fn bracketed<const N: usize>(
     c: &Coeffs,
-    n: usize,
     d: &Coeffs,
     mut a: f64,
     mut pa: f64,
@@ -65,7 +76,7 @@ fn bracketed(
         x = 0.5 * (a + b);
     }
     for _ in 0..NEWTON_ITER {
-        let (px, err) = eval(c, n, x);
+        let (px, err) = eval_n::<N>(c, x);
         if px.abs() <= err {
             return x;
         }
@@ -74,7 +85,8 @@ fn bracketed(
         } else {
             b = x;
         }
-        let (dx, _) = eval(d, n - 1, x);
+        // p′ has N − 1 coefficients; its zero N-th leaves the value unchanged.
+        let (dx, _) = eval_n::<N>(d, x);
         let mut nx = x - px / dx;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
@@ -107,48 +119,86 @@ fn quadratic_root(c: &Coeffs, n: usize, a: f64, b: f64) -> Option<f64> {
 /// 10³ for degree 4) and the touching threshold of the search (TOUCH_ERR·2·5 = 640) [1].
 const ROOT_FREE_MARGIN: f64 = 8192.0;
 
+/// C(a, b) as the f64 the product a/1 · (a − 1)/2 ⋯ gives (exact for these small numbers).
+const fn binom(a: usize, b: usize) -> f64 {
+    let mut x = 1.0;
+    let mut t = 0;
+    while t < b {
+        x = x * (a - t) as f64 / (t + 1) as f64;
+        t += 1;
+    }
+    x
+}
+
+/// C(k, i)/C(d, i) for degrees d ≤ [`MAX_DEGREE`] and i ≤ k ≤ d: the power-to-Bernstein basis
+/// change, computed once.
+const BERNSTEIN: [[[f64; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1] = {
+    let mut r = [[[0.0; MAX_DEGREE + 1]; MAX_DEGREE + 1]; MAX_DEGREE + 1];
+    let mut d = 0;
+    while d <= MAX_DEGREE {
+        let mut k = 0;
+        while k <= d {
+            let mut i = 0;
+            while i <= k {
+                r[d][k][i] = binom(k, i) / binom(d, i);
+                i += 1;
+            }
+            k += 1;
+        }
+        d += 1;
+    }
+    r
+};
+
 /// Whether p (with `n` coefficients) provably has no root and no near-touch on [lo, hi]: its
 /// Bernstein coefficients there all share one sign, by a margin beyond round-off. p lies in
 /// their convex hull, so the search would find nothing; most family polynomials are root-free
 /// on their domains, and this test costs a fraction of the search.
+#[cfg(test)]
 fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
+    // One copy per degree: with the length a constant, the loops unroll.
+    match n {
+        3 => root_free_n::<3>(c, lo, hi),
+        4 => root_free_n::<4>(c, lo, hi),
+        5 => root_free_n::<5>(c, lo, hi),
+        _ => false,
+    }
+}
+
+/// [`root_free`] for `N` coefficients.
+#[inline(always)]
+fn root_free_n<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> bool {
     let w = hi - lo;
-    if !(w > 0.0) || n > MAX_DEGREE + 1 {
+    if !(w > 0.0) {
         return false;
     }
     // q(u) = p(lo + w·u): Taylor shift by lo (repeated synthetic division), then scale by wⁱ.
-    let mut q = *c;
-    for i in 0..n {
-        for k in (i..n - 1).rev() {
+    let mut q = [0.0; N];
+    q.copy_from_slice(&c[..N]);
+    for i in 0..N {
+        for k in (i..N - 1).rev() {
             q[k] += lo * q[k + 1];
         }
     }
     let mut s = 1.0;
-    for qi in q.iter_mut().take(n) {
+    for qi in q.iter_mut() {
         *qi *= s;
         s *= w;
     }
     let r = lo.abs().max(hi.abs());
     let (mut m, mut ri) = (0.0, 1.0);
-    for &ci in c.iter().take(n) {
+    for &ci in c.iter().take(N) {
         m += ci.abs() * ri;
         ri *= r;
     }
     let margin = ROOT_FREE_MARGIN * f64::EPSILON * m;
-    // Bernstein coefficients of degree d = n − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
-    let d = n - 1;
-    let binom = |a: usize, b: usize| -> f64 {
-        let mut x = 1.0;
-        for t in 0..b {
-            x = x * (a - t) as f64 / (t + 1) as f64;
-        }
-        x
-    };
+    // Bernstein coefficients of degree d = N − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
+    let ratio = &BERNSTEIN[N - 1];
     let mut sign = 0.0;
-    for k in 0..=d {
+    for k in 0..N {
         let mut b = 0.0;
-        for (i, &qi) in q.iter().enumerate().take(k + 1) {
-            b += binom(k, i) / binom(d, i) * qi;
+        for i in 0..=k {
+            b += ratio[k][i] * q[i];
         }
         if !(b.abs() > margin) {
             return false;
@@ -191,7 +241,23 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
         }
         _ => {}
     }
-    if root_free(c, n, lo, hi) {
+    match n {
+        3 => roots_n::<3>(c, lo, hi, out),
+        4 => roots_n::<4>(c, lo, hi, out),
+        _ => roots_n::<5>(c, lo, hi, out),
+    }
+}
+
+/// [`roots_fixed`] for a polynomial of exactly `N` ≥ 3 coefficients (one copy per degree, so
+/// the evaluations unroll).
+#[inline(always)]
+fn roots_n<const N: usize>(
+    c: &Coeffs,
+    lo: f64,
+    hi: f64,
+    out: &mut [f64; MAX_ROOTS],
+) -> Option<usize> {
+    if root_free_n::<N>(c, lo, hi) {
         return Some(0);
     }
     let d = derivative(c);
@@ -210,17 +276,17 @@ fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Opti
         }
     };
     // Each point's value is needed by both windows beside it: evaluate once.
-    let (mut pa, mut ea) = eval(c, n, pts[0]);
+    let (mut pa, mut ea) = eval_n::<N>(c, pts[0]);
     for i in 0..pts.len() - 1 {
         let (a, b) = (pts[i], pts[i + 1]);
-        let (pb, eb) = eval(c, n, b);
+        let (pb, eb) = eval_n::<N>(c, b);
         // A critical point (not the interval ends) with |p| within its error: a double root.
         if pa == 0.0 || (i > 0 && pa.abs() <= TOUCH_ERR * ea) {
             push(a, out);
         } else if pb != 0.0 && (pa < 0.0) != (pb < 0.0) {
-            let x = match quadratic_root(c, n, a, b) {
+            let x = match quadratic_root(c, N, a, b) {
                 Some(x) => x,
-                None => bracketed(c, n, &d, a, pa, b, pb),
+                None => bracketed::<N>(c, &d, a, pa, b, pb),
             };
             push(x, out);
         }
@@ -287,6 +353,69 @@ fn canonical(x: f64, f: &impl Fn(f64) -> Option<f64>) -> f64 {
         (r, fr) = (d, fd);
     }
     x
+}
+
+/// First secant step of [`secant_polish`], relative to the interval scale [1].
+const SECANT_STEP_REL: f64 = 1e-8;
+/// Secant steps of [`secant_polish`] after the first (it converges in one or two).
+const SECANT_STEPS: usize = 3;
+/// Farthest a secant-polished root may move from the polynomial's, relative to the interval
+/// scale [1]: farther, it may have jumped to another root (a close pair), and the bracketing
+/// polish decides.
+const SECANT_MOVE_REL: f64 = 1e-6;
+
+/// The root of the exact residual `f` next to the polynomial root `r` on [lo, hi] by secant
+/// steps from r and a point beside it: the polynomial's root is already close (its expanded
+/// coefficients lose only a few digits), so one or two steps reach the f64 resolution, a
+/// third of the evaluations a bracket search needs. `None` when it does not settle within
+/// `tiny` of zero close to r (outside `f`'s domain, a close pair of roots, a touching root):
+/// the caller then polishes by bracketing.
+pub(crate) fn secant_polish(
+    r: f64,
+    lo: f64,
+    hi: f64,
+    tiny: f64,
+    f: &impl Fn(f64) -> Option<f64>,
+) -> Option<f64> {
+    if !(r >= lo && r <= hi) {
+        return None;
+    }
+    let scale = (hi - lo).max(r.abs()).max(f64::MIN_POSITIVE);
+    let f0 = f(r).filter(|y| y.is_finite())?;
+    if f0 == 0.0 {
+        return Some(r);
+    }
+    let h = SECANT_STEP_REL * scale;
+    let x1 = if r + h <= hi { r + h } else { r - h };
+    let f1 = f(x1).filter(|y| y.is_finite())?;
+    let (mut a, mut fa, mut b, mut fb) = (r, f0, x1, f1);
+    let mut best = if f1.abs() < f0.abs() {
+        (x1, f1)
+    } else {
+        (r, f0)
+    };
+    let far = SECANT_MOVE_REL * scale;
+    for _ in 0..SECANT_STEPS {
+        if fb == fa {
+            break;
+        }
+        let x = b - fb * (b - a) / (fb - fa);
+        if !(x >= lo && x <= hi && (x - r).abs() <= far) {
+            return None;
+        }
+        if x == a || x == b {
+            break;
+        }
+        let fx = f(x).filter(|y| y.is_finite())?;
+        if fx.abs() < best.1.abs() || (fx.abs() == best.1.abs() && x > best.0) {
+            best = (x, fx);
+        }
+        if fx == 0.0 {
+            break;
+        }
+        (a, fa, b, fb) = (b, fb, x, fx);
+    }
+    (best.1.abs() <= tiny).then_some(best.0)
 }
 
 /// The root of the exact residual `f` next to the polynomial root `r` on [lo, hi]:
@@ -412,6 +541,25 @@ mod tests {
         assert!(roots(&[1.0, 0.0, 1.0], -3.0, 3.0).is_empty());
         let mut out = [0.0; MAX_ROOTS];
         assert!(roots_in(&[0.0, 0.0, 0.0], -1.0, 1.0, &mut out).is_none());
+    }
+
+    #[test]
+    fn secant_polish_settles_on_the_exact_residual_or_declines() {
+        // A nonlinear residual whose root is 1e-9 from the polynomial's: reached to the f64
+        // resolution.
+        let root = 0.7 + 1e-9;
+        let f = |x: f64| Some((x - root) * (1.0 + x * x));
+        let x = secant_polish(0.7, 0.0, 1.0, 1e-14, &f).unwrap();
+        assert!((x - root).abs() < 1e-15, "{x}");
+        // Outside the residual's domain, no root nearby, or a root too far away: declined.
+        let g = |x: f64| (x > 0.5).then_some(x);
+        assert_eq!(secant_polish(0.2, 0.0, 1.0, 1e-14, &g), None);
+        let h = |x: f64| Some(1.0 + x * x);
+        assert_eq!(secant_polish(0.2, 0.0, 1.0, 1e-14, &h), None);
+        let far = |x: f64| Some(x - 0.3);
+        assert_eq!(secant_polish(0.7, 0.0, 1.0, 1e-14, &far), None);
+        // Outside [lo, hi]: declined.
+        assert_eq!(secant_polish(1.5, 0.0, 1.0, 1e-14, &f), None);
     }
 
     #[test]
