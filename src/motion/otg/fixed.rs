@@ -10,7 +10,7 @@ use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
 use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::{Pulse, pulse_shape};
-use super::roots::{SAMPLES, for_each_root_to_edges, refine};
+use super::roots::{for_each_root_to_edges, refine};
 use crate::motion::state::State1;
 
 /// Relative gap under which an extremal profile's duration counts as the prescribed one [1].
@@ -145,13 +145,26 @@ fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
     }
 }
 
+/// The sign of pulse shape `k` (0 = up, 1 = down).
+fn sign(k: usize) -> f64 {
+    if k == 0 { 1.0 } else { -1.0 }
+}
+
+/// The slack and its derivative in vc, where both pulses exist. A pulse's duration grows with
+/// its velocity change Δv (own frame) at the rate 1/|peak|: the two ramps while the peak
+/// √(j·Δv + (a0² + af²)/2) is below the limit, the hold at the limit (the same rate there).
+fn slack_d(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
+    let (p1, p2) = pulses(q, vc, combo)?;
+    let h = t - p1.duration() - p2.duration();
+    // Δv1 = s1·(vc − v0), Δv2 = s2·(vf − vc).
+    let d = -sign(combo.0) / p1.peak.abs() + sign(combo.1) / p2.peak.abs();
+    Some((h, d))
+}
+
 /// Steps of a few f64 each tried when moving a closed-form existence end inward.
 const INWARD_STEPS: usize = 8;
-/// Iterations of the domain-end search (it stops far earlier, at the f64 resolution).
-const DOMAIN_ITER: usize = 100;
-/// Width of the boundary pair the domain-end search stops at, relative to the velocity band:
-/// below the resolution of the 32 bisection steps it stands in for [1].
-const DOMAIN_PAIR_REL: f64 = 1.0 / (1u64 << 34) as f64;
+/// Iterations of the domain-end search (Newton, quadratic: it stops far earlier).
+const DOMAIN_ITER: usize = 64;
 
 /// The velocity change a pulse shape needs at least, in its own frame (up: `s` = 1): its peak
 /// √(j·Δv + (a0² + af²)/2) must reach max(a0, af) [·/s].
@@ -164,7 +177,6 @@ fn min_change(s: f64, a0: f64, af: f64, j: f64) -> f64 {
 /// shape's smallest velocity change (ends only up to round-off; see [`inward`]).
 fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
     let j = q.lim.j_max;
-    let sign = |k: usize| if k == 0 { 1.0 } else { -1.0 };
     let (s1, s2) = (sign(combo.0), sign(combo.1));
     let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
     // First pulse v0 → vc: s1·(vc − v0) ≥ m1; second vc → vf: s2·(vf − vc) ≥ m2.
@@ -204,197 +216,119 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
     None
 }
 
-/// The last cruise velocity with non-negative slack between `inside` (slack `h_in` ≥ 0) and
-/// `outside` (negative slack, possibly −∞): Illinois where both slacks are finite (the slack
-/// is smooth and monotone there), bisection where a pulse does not exist.
-fn domain_end(
-    q: &Problem,
-    inside: f64,
-    h_in: f64,
-    outside: f64,
-    t: f64,
-    combo: Combo,
-) -> (f64, f64) {
-    let (mut a, mut ga) = (inside, h_in);
-    let mut b = outside;
-    let mut gb = slack(q, b, t, combo);
-    let mut side = 0i8;
-    // Only as fine as the bisection it stands in for (see `replay_bisection`, which evaluates
-    // the few steps landing inside the pair): 2⁻³⁴ of the velocity band.
-    let tol = (q.lim.v_max - q.lim.v_min) * DOMAIN_PAIR_REL;
+/// The last cruise velocity with non-negative slack from `inside` (slack ≥ 0) towards
+/// `outside` (slack < 0), the slack being convex between them. Newton from the inside: on a
+/// convex function each tangent step lands short of the root, so every iterate keeps its
+/// slack ≥ 0 and the steps converge quadratically; bisection where the slope is unusable
+/// (infinite at a pulse's existence end, where its peak is zero).
+fn domain_end(q: &Problem, inside: f64, outside: f64, t: f64, combo: Combo) -> f64 {
+    let (mut a, mut b) = (inside, outside);
+    let mut first = true;
     for _ in 0..DOMAIN_ITER {
-        if (b - a).abs() <= tol {
+        if (b - a).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
             break;
         }
-        let mut m = if gb.is_finite() {
-            (a * gb - b * ga) / (gb - ga)
-        } else {
-            0.5 * (a + b)
+        let Some((h, d)) = slack_d(q, a, t, combo) else {
+            break;
         };
-        if !(m > a.min(b) && m < a.max(b)) {
-            m = 0.5 * (a + b);
+        if h == 0.0 {
+            break;
         }
-        let gm = slack(q, m, t, combo);
-        if gm >= 0.0 {
-            (a, ga) = (m, gm);
-            if side == -1 && gb.is_finite() {
-                gb /= 2.0;
-            }
-            side = -1;
-            if gm == 0.0 {
-                break;
-            }
-        } else {
-            (b, gb) = (m, gm);
-            if side == 1 {
-                ga /= 2.0;
-            }
-            side = 1;
+        let step = -h / d;
+        let newton = a + step;
+        let usable = d != 0.0
+            && d.is_finite()
+            && (newton - a) * (b - a) > 0.0
+            && (newton - a).abs() < (b - a).abs()
+            && !(first && step.abs() < (b - a).abs() / 64.0);
+        first = false;
+        if usable && step.abs() <= 2.0 * f64::EPSILON * a.abs() {
+            break;
         }
-    }
-    (a, b)
-}
-
-/// Bisection steps locating an end of the cruise domain from the best point to the limit.
-/// The end is where these steps land (not the exact boundary): the fitted profiles, and so
-/// every sampled setpoint downstream, depend on it to the last bit.
-const DOMAIN_BISECTIONS: usize = 32;
-
-/// The end of `DOMAIN_BISECTIONS` bisection steps between `v_in` (inside) and `limit`
-/// (outside), replayed against a known boundary pair: `a` inside, `b` outside, with every
-/// point from `v_in` to `a` inside and every point from `b` on outside (the slack is unimodal
-/// there). Only steps landing between `a` and `b` evaluate the slack, so the bisection costs
-/// comparisons, and its result is the one plain bisection gives.
-fn replay_bisection(q: &Problem, v_in: f64, limit: f64, ab: (f64, f64), t: f64, c: Combo) -> f64 {
-    let (mut a, mut b) = ab;
-    let dir = if limit > v_in { 1.0 } else { -1.0 };
-    let (mut inside, mut outside) = (v_in, limit);
-    for _ in 0..DOMAIN_BISECTIONS {
-        let m = 0.5 * (inside + outside);
-        let is_in = if dir * (m - a) <= 0.0 {
-            true
-        } else if dir * (m - b) >= 0.0 {
-            false
+        let m = if usable { newton } else { 0.5 * (a + b) };
+        if slack(q, m, t, combo) >= 0.0 {
+            a = m;
         } else {
-            let g = slack(q, m, t, c) >= 0.0;
-            if g {
-                a = m;
-            } else {
-                b = m;
-            }
-            g
-        };
-        if is_in {
-            inside = m;
-        } else {
-            outside = m;
+            b = m;
         }
     }
-    inside
+    a
 }
 
-/// Plain bisection, the reference the replay stands in for (used if its premise fails).
-fn bisection(q: &Problem, v_in: f64, limit: f64, t: f64, c: Combo) -> f64 {
-    let (mut inside, mut outside) = (v_in, limit);
-    for _ in 0..DOMAIN_BISECTIONS {
-        let m = 0.5 * (inside + outside);
-        if slack(q, m, t, c) >= 0.0 {
-            inside = m;
-        } else {
-            outside = m;
-        }
-    }
-    inside
-}
+/// Most pieces of a cruise domain.
+const MAX_PIECES: usize = 2;
 
-/// The interval of cruise velocities whose pulses fit into `t`. Each pulse's duration grows
-/// monotonically away from its natural velocity (where only the acceleration ramps to zero), so
-/// the slack is largest between the two natural velocities or at an extremal profile's peak;
-/// from the best such point the two ends are found by bisection.
-fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Option<(f64, f64)> {
+/// The intervals of cruise velocities whose pulses fit into `t` (within the velocity limits).
+///
+/// Each pulse's duration is a concave function of its velocity change (its slope 1/|peak|
+/// only falls as the peak grows, and stays at 1/a_lim on the hold), and each change is affine
+/// in vc, so the slack is convex in vc on the interval where both pulses exist (closed form,
+/// [`existence`]). It is therefore largest at that interval's ends, and the slack ≥ 0 set is
+/// the whole interval, a piece at either end, or both pieces. The slack is smallest where
+/// its slope −s1/|peak1| + s2/|peak2| vanishes: at an end for opposite shapes, where the two
+/// peaks are equal for equal ones (closed form). Each piece's inner end comes from
+/// [`domain_end`].
+fn cruise_domain(q: &Problem, t: f64, combo: Combo) -> ([(f64, f64); MAX_PIECES], usize) {
+    let mut out = [(0.0, 0.0); MAX_PIECES];
     let l = &q.lim;
-    let j = l.j_max;
-    let (s, f) = (q.start, q.target);
-    let n1 = s.v + s.a * s.a.abs() / (2.0 * j);
-    let n2 = f.v - f.a * f.a.abs() / (2.0 * j);
-    let consider = |best: &mut (f64, f64), vc: f64| {
-        let vc = vc.clamp(l.v_min, l.v_max);
-        let h = slack(q, vc, t, combo);
-        if h > best.0 {
-            *best = (h, vc);
-        }
-    };
-    let mut best = (f64::NEG_INFINITY, 0.0);
-    for k in 0..=4 {
-        consider(&mut best, n1 + (n2 - n1) * (k as f64 / 4.0));
-    }
-    for c in cands.as_slice() {
-        // The velocity where each extremal profile's acceleration crosses zero.
-        let mut st = State1 {
-            p: 0.0,
-            j: 0.0,
-            ..s
-        };
-        for i in 0..c.phases.n {
-            let (dt, jj) = (c.phases.t[i], c.phases.j[i]);
-            if jj != 0.0 {
-                let tz = -st.a / jj;
-                if tz > 0.0 && tz < dt {
-                    consider(&mut best, st.v - st.a * st.a / (2.0 * jj));
-                }
-            }
-            st = super::profile::integrate(st, jj, dt);
-        }
-    }
-    if !(best.0 >= 0.0) {
-        for k in 0..=SAMPLES {
-            consider(
-                &mut best,
-                l.v_min + (l.v_max - l.v_min) * (k as f64 / SAMPLES as f64),
-            );
-        }
-    }
-    let (h, v_in) = best;
-    if !(h >= 0.0) {
-        return None;
-    }
     let (e_lo, e_hi) = existence(q, combo);
-    // A close pair (inside, outside) at the domain's end towards `limit`.
-    let pair = |limit: f64| {
-        let e = if limit < v_in { e_lo } else { e_hi };
-        if e.is_finite()
-            && (e - limit) * (e - v_in) <= 0.0
-            && let Some((x, hx)) = inward(q, e, v_in, t, combo)
-        {
-            if !(hx >= 0.0) {
-                return domain_end(q, v_in, h, x, t, combo);
-            }
-            // Where the pulses stop existing the domain may end with slack to spare: the
-            // point just past the existence end is then outside.
-            let dir = if limit > v_in { 1.0 } else { -1.0 };
-            let y = x + dir * 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
-            if (y - limit) * dir < 0.0 {
-                let hy = slack(q, y, t, combo);
-                if !(hy >= 0.0) {
-                    return (x, y);
-                }
-                return domain_end(q, y, hy, limit, t, combo);
-            }
-        }
-        domain_end(q, v_in, h, limit, t, combo)
+    let (lo, hi) = (e_lo.max(l.v_min), e_hi.min(l.v_max));
+    if !(lo <= hi) {
+        return (out, 0);
+    }
+    let Some((x0, h0)) = inward(q, lo, hi, t, combo) else {
+        return (out, 0);
     };
-    let edge = |limit: f64| {
-        if slack(q, limit, t, combo) >= 0.0 {
-            return limit;
-        }
-        let x = replay_bisection(q, v_in, limit, pair(limit), t, combo);
-        if slack(q, x, t, combo) >= 0.0 {
-            x
+    let Some((x1, h1)) = inward(q, hi, x0, t, combo) else {
+        return (out, 0);
+    };
+    if !(h0 >= 0.0) && !(h1 >= 0.0) {
+        return (out, 0);
+    }
+    let j = l.j_max;
+    let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
+    let m = match combo {
+        (0, 1) => x1,
+        (1, 0) => x0,
+        (0, _) => (0.5 * (v0 + vf) + (af * af - a0 * a0) / (4.0 * j)).clamp(x0, x1),
+        _ => (0.5 * (v0 + vf) + (a0 * a0 - af * af) / (4.0 * j)).clamp(x0, x1),
+    };
+    let hm = slack(q, m, t, combo);
+    if hm >= 0.0 && h0 >= 0.0 && h1 >= 0.0 {
+        out[0] = (x0, x1);
+        return (out, 1);
+    }
+    let mut n = 0;
+    if h0 >= 0.0 {
+        let e = if hm >= 0.0 {
+            m
         } else {
-            bisection(q, v_in, limit, t, combo)
-        }
-    };
-    Some((edge(l.v_min), edge(l.v_max)))
+            domain_end(q, x0, m, t, combo)
+        };
+        // With the smallest slack at m ≥ 0 the piece runs on past m towards x1.
+        let e = if hm >= 0.0 {
+            domain_end(q, e, x1, t, combo)
+        } else {
+            e
+        };
+        out[n] = (x0, e);
+        n += 1;
+    }
+    if h1 >= 0.0 {
+        let e = if hm >= 0.0 {
+            m
+        } else {
+            domain_end(q, x1, m, t, combo)
+        };
+        let e = if hm >= 0.0 {
+            domain_end(q, e, x0, t, combo)
+        } else {
+            e
+        };
+        out[n] = (e, x1);
+        n += 1;
+    }
+    (out, n)
 }
 
 /// A profile of `q` lasting exactly `t`, with jerks in the original frame.
@@ -432,29 +366,32 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
     ];
     for combo in order {
         let f = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|p| p - dp);
-        let Some((lo, hi)) = cruise_domain(q, cands, t, combo) else {
-            continue;
-        };
-        // Quick path: the residual usually changes sign once across the domain.
-        if let (Some(fl), Some(fh)) = (f(lo), f(hi))
-            && fl != 0.0
-            && (fl < 0.0) != (fh < 0.0)
-            && let Some(vc) = refine(lo, fl, hi, fh, &f)
-            && let Some(ph) = cruise(q, vc, t, combo)
-            && q.accepts(&ph, 1.0)
-        {
-            best = Some(ph);
-            break;
-        }
-        let sp = [q.start.v, q.target.v, dp / t, 0.0];
-        for_each_root_to_edges(lo, hi, &sp, tiny, &f, &mut |vc| {
-            if best.is_none()
+        let (pieces, n) = cruise_domain(q, t, combo);
+        for &(lo, hi) in &pieces[..n] {
+            // Quick path: the residual usually changes sign once across the piece.
+            if let (Some(fl), Some(fh)) = (f(lo), f(hi))
+                && fl != 0.0
+                && (fl < 0.0) != (fh < 0.0)
+                && let Some(vc) = refine(lo, fl, hi, fh, &f)
                 && let Some(ph) = cruise(q, vc, t, combo)
                 && q.accepts(&ph, 1.0)
             {
                 best = Some(ph);
+                break;
             }
-        });
+            let sp = [q.start.v, q.target.v, dp / t, 0.0];
+            for_each_root_to_edges(lo, hi, &sp, tiny, &f, &mut |vc| {
+                if best.is_none()
+                    && let Some(ph) = cruise(q, vc, t, combo)
+                    && q.accepts(&ph, 1.0)
+                {
+                    best = Some(ph);
+                }
+            });
+            if best.is_some() {
+                break;
+            }
+        }
         if best.is_some() {
             break;
         }
