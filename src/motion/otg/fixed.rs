@@ -10,7 +10,7 @@ use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
 use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::{Pulse, pulse_shape};
-use super::roots::{for_each_root_to_edges, refine};
+use super::roots::refine;
 use crate::motion::state::State1;
 
 /// Relative gap under which an extremal profile's duration counts as the prescribed one [1].
@@ -42,9 +42,18 @@ fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
     (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
 }
 
-/// The end position of [`cruise`] from `s0` without building its phases: the same phases,
-/// integrated in the same order (so the same value, to the bit), for the residual search.
-fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<f64> {
+/// The end position of [`cruise`] from `s0` and its derivative in vc, without building the
+/// phases: the same phases, integrated in the same order (so the same value, to the bit).
+///
+/// The derivative in closed form: with M1 = ∫ t·a dt over the first pulse and
+/// N2 = ∫ (d2 − t)·a dt over the second, the end position is p0 + vc·T − M1 + N2 (integration
+/// by parts, each pulse having a = 0 at the cruise). Varying vc moves only the part of a pulse
+/// behind its peak ramp's start (the peak's ramp, or the hold's end), which gives
+/// dM1/dvc = d1 − r2,1/2 and dN2/dvc = −(d2 − r1,2/2) in either shape, so
+/// dp/dvc = tc + (r2,1 + r1,2)/2 ≥ 0: the end position never falls as vc grows, and a
+/// piece of the cruise domain holds at most one root (or an interval of them where the
+/// derivative is zero, which needs tc = 0 and no inner ramps).
+fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<(f64, f64)> {
     let (p1, p2) = pulses(q, vc, combo)?;
     let tc = t - p1.duration() - p2.duration();
     if !(tc >= 0.0) {
@@ -71,7 +80,53 @@ fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<
             a_ref = a_ref.max(s.a.abs());
         }
     }
-    Some(s.p)
+    Some((s.p, tc + 0.5 * (p1.r2 + p2.r1)))
+}
+
+/// Most Newton steps of the residual search (quadratic: it stops far earlier).
+const NEWTON_ITER: usize = 40;
+
+/// The root of the non-decreasing residual `g` (value, slope) in a sign-changing bracket:
+/// Newton, kept inside the bracket (bisection where a step would leave it), from the
+/// regula-falsi point; Illinois where `g` leaves its domain.
+fn newton_root(
+    mut a: f64,
+    mut fa: f64,
+    mut b: f64,
+    mut fb: f64,
+    g: &impl Fn(f64) -> Option<(f64, f64)>,
+) -> Option<f64> {
+    let (a0, fa0, b0, fb0) = (a, fa, b, fb);
+    let mut x = (a * fb - b * fa) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
+    for _ in 0..NEWTON_ITER {
+        let Some((fx, dx)) = g(x) else {
+            return refine(a0, fa0, b0, fb0, &|v| g(v).map(|r| r.0));
+        };
+        if fx == 0.0 {
+            return Some(x);
+        }
+        if fx < 0.0 {
+            (a, fa) = (x, fx);
+        } else {
+            (b, fb) = (x, fx);
+        }
+        let step = -fx / dx;
+        if step.abs() <= 2.0 * f64::EPSILON * x.abs() {
+            return Some(x);
+        }
+        let mut nx = x + step;
+        if !(nx > a && nx < b) {
+            nx = 0.5 * (a + b);
+        }
+        if nx == x || (b - a) <= 2.0 * f64::EPSILON * a.abs().max(b.abs()) {
+            return Some(if fa.abs() < fb.abs() { a } else { b });
+        }
+        x = nx;
+    }
+    Some(x)
 }
 
 /// Bisection steps on the reduced jerk (each a full minimum-time solve; used rarely).
@@ -331,6 +386,32 @@ fn cruise_domain(q: &Problem, t: f64, combo: Combo) -> ([(f64, f64); MAX_PIECES]
     (out, n)
 }
 
+/// The cruise velocity on the domain piece [lo, hi] whose profile ends at the target. The
+/// end position does not fall as vc grows (see [`cruise_end`]), so the piece holds a root
+/// only where its ends' residuals differ in sign or one end's is within `tiny` of zero.
+#[allow(clippy::too_many_arguments)]
+fn piece_root(
+    q: &Problem,
+    lo: f64,
+    hi: f64,
+    t: f64,
+    combo: Combo,
+    s0: State1,
+    dp: f64,
+    tiny: f64,
+) -> Option<f64> {
+    let g = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|(p, d)| (p - dp, d));
+    let (fl, _) = g(lo)?;
+    if fl >= 0.0 {
+        return (fl.abs() <= tiny).then_some(lo);
+    }
+    let (fh, _) = g(hi)?;
+    if fh <= 0.0 {
+        return (fh.abs() <= tiny).then_some(hi);
+    }
+    newton_root(lo, fl, hi, fh, &g)
+}
+
 /// A profile of `q` lasting exactly `t`, with jerks in the original frame.
 ///
 /// The fallbacks beyond the cruise profiles are tried only when `t` is past every extremal
@@ -365,30 +446,13 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let f = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|p| p - dp);
         let (pieces, n) = cruise_domain(q, t, combo);
         for &(lo, hi) in &pieces[..n] {
-            // Quick path: the residual usually changes sign once across the piece.
-            if let (Some(fl), Some(fh)) = (f(lo), f(hi))
-                && fl != 0.0
-                && (fl < 0.0) != (fh < 0.0)
-                && let Some(vc) = refine(lo, fl, hi, fh, &f)
+            if let Some(vc) = piece_root(q, lo, hi, t, combo, s0, dp, tiny)
                 && let Some(ph) = cruise(q, vc, t, combo)
                 && q.accepts(&ph, 1.0)
             {
                 best = Some(ph);
-                break;
-            }
-            let sp = [q.start.v, q.target.v, dp / t, 0.0];
-            for_each_root_to_edges(lo, hi, &sp, tiny, &f, &mut |vc| {
-                if best.is_none()
-                    && let Some(ph) = cruise(q, vc, t, combo)
-                    && q.accepts(&ph, 1.0)
-                {
-                    best = Some(ph);
-                }
-            });
-            if best.is_some() {
                 break;
             }
         }
@@ -422,4 +486,104 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
             },
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::otg::problem::Limits1;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
+        let (v, a, j) = (
+            rng.random_range(0.2..5.0),
+            rng.random_range(0.2..5.0),
+            rng.random_range(0.2..20.0),
+        );
+        let lim = Limits1::symmetric(v, a, j);
+        let state = |rng: &mut ChaCha8Rng| {
+            let cap = (1.8 * j * v).sqrt();
+            let acc: f64 = rng.random_range(-0.9 * a..0.9 * a).clamp(-cap, cap);
+            let m = acc * acc / (2.0 * j);
+            State1 {
+                p: rng.random_range(-5.0..5.0),
+                v: rng.random_range(-0.9 * v..0.9 * v).clamp(-v + m, v - m),
+                a: acc,
+                j: 0.0,
+            }
+        };
+        Problem {
+            start: state(rng),
+            target: state(rng),
+            lim,
+        }
+    }
+
+    /// The closed-form slope of the end position matches a central difference, the end
+    /// position never falls along a domain piece, every piece point has slack ≥ 0, and just
+    /// past a piece's inner end the slack is negative (the pieces are the whole domain).
+    #[test]
+    fn domain_pieces_and_residual_slope() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let mut checked = 0;
+        for _ in 0..400 {
+            let q = random_problem(&mut rng);
+            let t_min = super::super::min_time::candidates(&q).items[0].duration;
+            let t = t_min * rng.random_range(1.0..2.0);
+            let s0 = State1 {
+                p: 0.0,
+                j: 0.0,
+                ..q.start
+            };
+            let band = q.lim.v_max - q.lim.v_min;
+            for combo in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let (pieces, n) = cruise_domain(&q, t, combo);
+                for &(lo, hi) in &pieces[..n] {
+                    assert!(lo <= hi, "{q:?} {combo:?} {lo} {hi}");
+                    let mut last = f64::NEG_INFINITY;
+                    for k in 0..=16 {
+                        let vc = if k == 16 {
+                            hi
+                        } else {
+                            lo + (hi - lo) * (k as f64 / 16.0)
+                        };
+                        let h = slack(&q, vc, t, combo);
+                        assert!(h >= -1e-12 * t, "{q:?} {combo:?} vc {vc} slack {h}");
+                        let Some((p, d)) = cruise_end(&q, vc, t, combo, s0) else {
+                            continue;
+                        };
+                        assert!(p >= last - 1e-12 * (1.0 + p.abs()), "{q:?} {combo:?}");
+                        last = p;
+                        let e = 1e-6 * band;
+                        if let (Some((pa, _)), Some((pb, _))) = (
+                            cruise_end(&q, vc - e, t, combo, s0),
+                            cruise_end(&q, vc + e, t, combo, s0),
+                        ) {
+                            let fd = (pb - pa) / (2.0 * e);
+                            assert!(
+                                (fd - d).abs() <= 1e-5 * (1.0 + d.abs()),
+                                "{q:?} {combo:?} vc {vc}: slope {d} vs {fd}"
+                            );
+                            checked += 1;
+                        }
+                    }
+                    let (e_lo, e_hi) = existence(&q, combo);
+                    for (end, out) in [(lo, -1.0), (hi, 1.0)] {
+                        let x = end + out * 1e-9 * band;
+                        let inside_band = x > q.lim.v_min && x < q.lim.v_max;
+                        let inside_existence = x > e_lo && x < e_hi;
+                        let other_piece = pieces[..n].iter().any(|&(a, b)| x >= a && x <= b);
+                        if inside_band && inside_existence && !other_piece {
+                            assert!(
+                                slack(&q, x, t, combo) < 0.0,
+                                "{q:?} {combo:?} piece ({lo}, {hi}) not maximal at {x}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000, "{checked}");
+    }
 }
