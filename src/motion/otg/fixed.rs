@@ -8,10 +8,9 @@
 
 use super::min_time::{Candidate, Candidates};
 use super::problem::Problem;
-use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
+use super::profile::{Direction, Main, Reached, Shape};
 use super::pulse::{Pulse, pulse_shape};
 use super::roots::refine;
-use crate::motion::state::State1;
 
 /// Relative gap under which an extremal profile's duration counts as the prescribed one [1].
 const SAME_DURATION_REL: f64 = 1e-12;
@@ -19,114 +18,154 @@ const SAME_DURATION_REL: f64 = 1e-12;
 /// Which pulse shapes (0 = up, 1 = down) the cruise profile uses before and after the cruise.
 type Combo = (usize, usize);
 
-/// The two pulses around a cruise at `vc` with the shapes of `combo`.
-fn pulses(q: &Problem, vc: f64, combo: Combo) -> Option<(Pulse, Pulse)> {
-    let l = &q.lim;
-    let p1 = pulse_shape(
-        combo.0, q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max,
-    )?;
-    let p2 = pulse_shape(
-        combo.1, vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max,
-    )?;
-    Some((p1, p2))
+/// One cruise profile evaluated at a cruise velocity: its two pulses and its slack.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    /// Cruise velocity [·/s].
+    vc: f64,
+    p1: Pulse,
+    p2: Pulse,
+    /// Slack t − (pulse durations), the cruise's duration when ≥ 0 [s].
+    h: f64,
 }
 
-/// The cruise profile through (vc, 0) of total duration `t`, if its phases are non-negative.
-fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
-    let (p1, p2) = pulses(q, vc, combo)?;
-    let tc = t - p1.duration() - p2.duration();
-    if !(tc >= 0.0) {
-        return None;
-    }
-    let mut ph = Main::new();
-    (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
+/// The cruise profiles of one pair of pulse shapes for one duration: what their evaluations
+/// share.
+#[derive(Debug, Clone, Copy)]
+struct Cruise<'a> {
+    q: &'a Problem,
+    t: f64,
+    combo: Combo,
+    /// Target position relative to the start [·].
+    dp: f64,
 }
 
-/// The end position of [`cruise`] from `s0` and its derivative in vc, without building the
-/// phases: the same phases, integrated in the same order (so the same value, to the bit).
-///
-/// The derivative in closed form: with M1 = ∫ t·a dt over the first pulse and
-/// N2 = ∫ (d2 − t)·a dt over the second, the end position is p0 + vc·T − M1 + N2 (integration
-/// by parts, each pulse having a = 0 at the cruise). Varying vc moves only the part of a pulse
-/// behind its peak ramp's start (the peak's ramp, or the hold's end), which gives
-/// dM1/dvc = d1 − r2,1/2 and dN2/dvc = −(d2 − r1,2/2) in either shape, so
-/// dp/dvc = tc + (r2,1 + r1,2)/2 ≥ 0: the end position never falls as vc grows, and a
-/// piece of the cruise domain holds at most one root (or an interval of them where the
-/// derivative is zero, which needs tc = 0 and no inner ramps).
-fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<(f64, f64)> {
-    let (p1, p2) = pulses(q, vc, combo)?;
-    let tc = t - p1.duration() - p2.duration();
-    if !(tc >= 0.0) {
-        return None;
+impl Cruise<'_> {
+    /// The pulses around a cruise at `vc`, or `None` where one does not exist.
+    fn at(&self, vc: f64) -> Option<At> {
+        let (q, l) = (self.q, &self.q.lim);
+        let p1 = pulse_shape(
+            self.combo.0,
+            q.start.v,
+            q.start.a,
+            vc,
+            0.0,
+            l.a_max,
+            l.a_min,
+            l.j_max,
+        )?;
+        let p2 = pulse_shape(
+            self.combo.1,
+            vc,
+            0.0,
+            q.target.v,
+            q.target.a,
+            l.a_max,
+            l.a_min,
+            l.j_max,
+        )?;
+        Some(At {
+            vc,
+            p1,
+            p2,
+            h: self.t - p1.duration() - p2.duration(),
+        })
     }
-    let phases = [
-        (p1.r1, p1.j1),
-        (p1.hold, 0.0),
-        (p1.r2, -p1.j1),
-        (tc, 0.0),
-        (p2.r1, p2.j1),
-        (p2.hold, 0.0),
-        (p2.r2, -p2.j1),
-    ];
-    let mut s = s0;
-    let mut a_ref = s.a.abs();
-    for (dt, j) in phases {
-        if !(dt >= 0.0) || !dt.is_finite() {
-            return None;
-        }
-        // Zero-length phases are dropped, as `Phases::push` drops them.
-        if dt > 0.0 {
-            s = integrate(settle(s, j, a_ref), j, dt);
-            a_ref = a_ref.max(s.a.abs());
-        }
+
+    /// Slack at `vc` [s], or −∞ where a pulse does not exist.
+    #[cfg(test)]
+    fn slack(&self, vc: f64) -> f64 {
+        self.at(vc).map_or(f64::NEG_INFINITY, |x| x.h)
     }
-    Some((s.p, tc + 0.5 * (p1.r2 + p2.r1)))
+
+    /// The slack's derivative in vc. A pulse's duration grows with its velocity change Δv (own
+    /// frame) at the rate 1/|peak|: the two ramps while the peak √(j·Δv + (a0² + af²)/2) is
+    /// below the limit, the hold at the limit (the same rate there). Δv1 = s1·(vc − v0),
+    /// Δv2 = s2·(vf − vc).
+    fn slack_slope(&self, x: &At) -> f64 {
+        -sign(self.combo.0) / x.p1.peak.abs() + sign(self.combo.1) / x.p2.peak.abs()
+    }
+
+    /// The end position's miss (end − target) and its derivative in vc, for a cruise of
+    /// non-negative duration, in closed form.
+    ///
+    /// With M1 = ∫ t·a dt over the first pulse and N2 = ∫ (d2 − t)·a dt over the second, the
+    /// end position is p0 + vc·T − M1 + N2 (integration by parts, each pulse having a = 0 at
+    /// the cruise), and N2 = d2·(vf − vc) − M2. Varying vc moves only the part of a pulse
+    /// behind its peak ramp's start (the peak's ramp, or the hold's end), which gives
+    /// dM1/dvc = d1 − r2,1/2 and dN2/dvc = −(d2 − r1,2/2) in either shape, so
+    /// dp/dvc = tc + (r2,1 + r1,2)/2 ≥ 0: the end position never falls as vc grows, and a
+    /// piece of the cruise domain holds at most one root (or an interval of them where the
+    /// derivative is zero, which needs tc = 0 and no inner ramps).
+    fn miss(&self, x: &At) -> (f64, f64) {
+        let q = self.q;
+        let m1 = moment(&x.p1, q.start.a, 0.0);
+        let m2 = moment(&x.p2, 0.0, q.target.a);
+        let f = x.vc * self.t - m1 + x.p2.duration() * (q.target.v - x.vc) - m2 - self.dp;
+        (f, x.h + 0.5 * (x.p1.r2 + x.p2.r1))
+    }
+
+    /// The profile's phases (`None` for a negative cruise).
+    fn phases(&self, x: &At) -> Option<Main> {
+        let mut ph = Main::new();
+        (x.p1.push_into(&mut ph) && ph.push(x.h, 0.0) && x.p2.push_into(&mut ph)).then_some(ph)
+    }
+}
+
+/// ∫ t·a(t) dt over a pulse starting at t = 0 with acceleration `a0` and ending with `a1`:
+/// per linear piece of a, (its length)·(mean of t·a), exact for the quadratic integrand.
+fn moment(p: &Pulse, a0: f64, a1: f64) -> f64 {
+    let (r1, h, r2, pk) = (p.r1, p.hold, p.r2, p.peak);
+    let t2 = r1 + h;
+    r1 * r1 * (a0 + 2.0 * pk) * (1.0 / 6.0)
+        + pk * h * (2.0 * r1 + h) * 0.5
+        + t2 * r2 * (pk + a1) * 0.5
+        + r2 * r2 * (pk + 2.0 * a1) * (1.0 / 6.0)
 }
 
 /// Most Newton steps of the residual search (quadratic: it stops far earlier).
 const NEWTON_ITER: usize = 40;
 
-/// The root of the non-decreasing residual `g` (value, slope) in a sign-changing bracket:
-/// Newton, kept inside the bracket (bisection where a step would leave it), from the
-/// regula-falsi point; Illinois where `g` leaves its domain.
-fn newton_root(
-    mut a: f64,
-    mut fa: f64,
-    mut b: f64,
-    mut fb: f64,
-    g: &impl Fn(f64) -> Option<(f64, f64)>,
-) -> Option<f64> {
-    let (a0, fa0, b0, fb0) = (a, fa, b, fb);
+/// The root of the non-decreasing miss in the sign-changing bracket `a` (miss `fa` < 0),
+/// `b` (`fb` > 0): Newton, kept inside the bracket (bisection where a step would leave it),
+/// from the regula-falsi point; Illinois where a pulse unexpectedly stops existing.
+fn newton_root(c: &Cruise, a: &At, fa: f64, b: &At, fb: f64) -> Option<At> {
+    let (mut a, mut fa, mut b, mut fb) = (a.vc, fa, b.vc, fb);
     let mut x = (a * fb - b * fa) / (fb - fa);
     if !(x > a && x < b) {
         x = 0.5 * (a + b);
     }
+    let valid = |v: f64| c.at(v).filter(|y| y.h >= 0.0);
+    let mut best = None;
     for _ in 0..NEWTON_ITER {
-        let Some((fx, dx)) = g(x) else {
-            return refine(a0, fa0, b0, fb0, &|v| g(v).map(|r| r.0));
+        let Some(at) = valid(x) else {
+            let g = |v: f64| valid(v).map(|y| c.miss(&y).0);
+            return refine(a, fa, b, fb, &g).and_then(valid);
         };
+        let (fx, dx) = c.miss(&at);
         if fx == 0.0 {
-            return Some(x);
+            return Some(at);
         }
         if fx < 0.0 {
             (a, fa) = (x, fx);
         } else {
             (b, fb) = (x, fx);
         }
+        best = Some(at);
         let step = -fx / dx;
         if step.abs() <= 2.0 * f64::EPSILON * x.abs() {
-            return Some(x);
+            return best;
         }
         let mut nx = x + step;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
         }
         if nx == x || (b - a) <= 2.0 * f64::EPSILON * a.abs().max(b.abs()) {
-            return Some(if fa.abs() < fb.abs() { a } else { b });
+            return best;
         }
         x = nx;
     }
-    Some(x)
+    best
 }
 
 /// Bisection steps on the reduced jerk (each a full minimum-time solve; used rarely).
@@ -192,28 +231,9 @@ fn reduced_jerk(q: &Problem, t: f64) -> Option<(Main, Shape)> {
     done(found?)
 }
 
-/// Slack of the cruise: t − (pulse durations) [s], or −∞ where a pulse does not exist.
-fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
-    match pulses(q, vc, combo) {
-        Some((p1, p2)) => t - p1.duration() - p2.duration(),
-        None => f64::NEG_INFINITY,
-    }
-}
-
 /// The sign of pulse shape `k` (0 = up, 1 = down).
 fn sign(k: usize) -> f64 {
     if k == 0 { 1.0 } else { -1.0 }
-}
-
-/// The slack and its derivative in vc, where both pulses exist. A pulse's duration grows with
-/// its velocity change Δv (own frame) at the rate 1/|peak|: the two ramps while the peak
-/// √(j·Δv + (a0² + af²)/2) is below the limit, the hold at the limit (the same rate there).
-fn slack_d(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
-    let (p1, p2) = pulses(q, vc, combo)?;
-    let h = t - p1.duration() - p2.duration();
-    // Δv1 = s1·(vc − v0), Δv2 = s2·(vf − vc).
-    let d = -sign(combo.0) / p1.peak.abs() + sign(combo.1) / p2.peak.abs();
-    Some((h, d))
 }
 
 /// Steps of a few f64 each tried when moving a closed-form existence end inward.
@@ -252,8 +272,8 @@ fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
 }
 
 /// The first point from `e` towards `inside` (a few f64 steps at most) where both pulses
-/// exist, with its slack.
-fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
+/// exist.
+fn inward(c: &Cruise, e: f64, inside: f64) -> Option<At> {
     let dir = if inside > e { 1.0 } else { -1.0 };
     let mut step = 4.0 * f64::EPSILON * e.abs().max(f64::MIN_POSITIVE);
     let mut x = e;
@@ -261,9 +281,8 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
         if (dir > 0.0 && x > inside) || (dir < 0.0 && x < inside) {
             return None;
         }
-        let h = slack(q, x, t, combo);
-        if h > f64::NEG_INFINITY {
-            return Some((x, h));
+        if let Some(at) = c.at(x) {
+            return Some(at);
         }
         x = e + dir * step;
         step *= 4.0;
@@ -276,35 +295,30 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
 /// convex function each tangent step lands short of the root, so every iterate keeps its
 /// slack ≥ 0 and the steps converge quadratically; bisection where the slope is unusable
 /// (infinite at a pulse's existence end, where its peak is zero).
-fn domain_end(q: &Problem, inside: f64, outside: f64, t: f64, combo: Combo) -> f64 {
-    let (mut a, mut b) = (inside, outside);
+fn domain_end(c: &Cruise, inside: At, outside: f64) -> At {
+    let mut a = inside;
+    let mut b = outside;
     let mut first = true;
     for _ in 0..DOMAIN_ITER {
-        if (b - a).abs() <= 4.0 * f64::EPSILON * a.abs().max(b.abs()) {
+        if (b - a.vc).abs() <= 4.0 * f64::EPSILON * a.vc.abs().max(b.abs()) || a.h == 0.0 {
             break;
         }
-        let Some((h, d)) = slack_d(q, a, t, combo) else {
-            break;
-        };
-        if h == 0.0 {
-            break;
-        }
-        let step = -h / d;
-        let newton = a + step;
+        let d = c.slack_slope(&a);
+        let step = -a.h / d;
+        let newton = a.vc + step;
         let usable = d != 0.0
             && d.is_finite()
-            && (newton - a) * (b - a) > 0.0
-            && (newton - a).abs() < (b - a).abs()
-            && !(first && step.abs() < (b - a).abs() / 64.0);
+            && (newton - a.vc) * (b - a.vc) > 0.0
+            && (newton - a.vc).abs() < (b - a.vc).abs()
+            && !(first && step.abs() < (b - a.vc).abs() / 64.0);
         first = false;
-        if usable && step.abs() <= 2.0 * f64::EPSILON * a.abs() {
+        if usable && step.abs() <= 2.0 * f64::EPSILON * a.vc.abs() {
             break;
         }
-        let m = if usable { newton } else { 0.5 * (a + b) };
-        if slack(q, m, t, combo) >= 0.0 {
-            a = m;
-        } else {
-            b = m;
+        let m = if usable { newton } else { 0.5 * (a.vc + b) };
+        match c.at(m) {
+            Some(x) if x.h >= 0.0 => a = x,
+            _ => b = m,
         }
     }
     a
@@ -323,93 +337,81 @@ const MAX_PIECES: usize = 2;
 /// its slope −s1/|peak1| + s2/|peak2| vanishes: at an end for opposite shapes, where the two
 /// peaks are equal for equal ones (closed form). Each piece's inner end comes from
 /// [`domain_end`].
-fn cruise_domain(q: &Problem, t: f64, combo: Combo) -> ([(f64, f64); MAX_PIECES], usize) {
-    let mut out = [(0.0, 0.0); MAX_PIECES];
+fn cruise_domain(c: &Cruise) -> Option<([(At, At); MAX_PIECES], usize)> {
+    let (q, combo) = (c.q, c.combo);
     let l = &q.lim;
     let (e_lo, e_hi) = existence(q, combo);
     let (lo, hi) = (e_lo.max(l.v_min), e_hi.min(l.v_max));
     if !(lo <= hi) {
-        return (out, 0);
+        return None;
     }
-    let Some((x0, h0)) = inward(q, lo, hi, t, combo) else {
-        return (out, 0);
-    };
-    let Some((x1, h1)) = inward(q, hi, x0, t, combo) else {
-        return (out, 0);
-    };
+    let x0 = inward(c, lo, hi)?;
+    let x1 = inward(c, hi, x0.vc)?;
+    let mut out = [(x0, x1); MAX_PIECES];
+    let (h0, h1) = (x0.h, x1.h);
     if !(h0 >= 0.0) && !(h1 >= 0.0) {
-        return (out, 0);
+        return None;
     }
     let j = l.j_max;
     let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
     let m = match combo {
         (0, 1) => x1,
         (1, 0) => x0,
-        (0, _) => (0.5 * (v0 + vf) + (af * af - a0 * a0) / (4.0 * j)).clamp(x0, x1),
-        _ => (0.5 * (v0 + vf) + (a0 * a0 - af * af) / (4.0 * j)).clamp(x0, x1),
+        (0, _) => {
+            let v = (0.5 * (v0 + vf) + (af * af - a0 * a0) / (4.0 * j)).clamp(x0.vc, x1.vc);
+            c.at(v).unwrap_or(At {
+                h: f64::NEG_INFINITY,
+                ..x0
+            })
+        }
+        _ => {
+            let v = (0.5 * (v0 + vf) + (a0 * a0 - af * af) / (4.0 * j)).clamp(x0.vc, x1.vc);
+            c.at(v).unwrap_or(At {
+                h: f64::NEG_INFINITY,
+                ..x0
+            })
+        }
     };
-    let hm = slack(q, m, t, combo);
+    let hm = m.h;
     if hm >= 0.0 && h0 >= 0.0 && h1 >= 0.0 {
-        out[0] = (x0, x1);
-        return (out, 1);
+        return Some((out, 1));
     }
     let mut n = 0;
     if h0 >= 0.0 {
+        // With the smallest slack at m ≥ 0 (round-off only), the piece runs on past m.
         let e = if hm >= 0.0 {
-            m
+            domain_end(c, m, x1.vc)
         } else {
-            domain_end(q, x0, m, t, combo)
-        };
-        // With the smallest slack at m ≥ 0 the piece runs on past m towards x1.
-        let e = if hm >= 0.0 {
-            domain_end(q, e, x1, t, combo)
-        } else {
-            e
+            domain_end(c, x0, m.vc)
         };
         out[n] = (x0, e);
         n += 1;
     }
     if h1 >= 0.0 {
         let e = if hm >= 0.0 {
-            m
+            domain_end(c, m, x0.vc)
         } else {
-            domain_end(q, x1, m, t, combo)
-        };
-        let e = if hm >= 0.0 {
-            domain_end(q, e, x0, t, combo)
-        } else {
-            e
+            domain_end(c, x1, m.vc)
         };
         out[n] = (e, x1);
         n += 1;
     }
-    (out, n)
+    Some((out, n))
 }
 
-/// The cruise velocity on the domain piece [lo, hi] whose profile ends at the target. The
-/// end position does not fall as vc grows (see [`cruise_end`]), so the piece holds a root
-/// only where its ends' residuals differ in sign or one end's is within `tiny` of zero.
-#[allow(clippy::too_many_arguments)]
-fn piece_root(
-    q: &Problem,
-    lo: f64,
-    hi: f64,
-    t: f64,
-    combo: Combo,
-    s0: State1,
-    dp: f64,
-    tiny: f64,
-) -> Option<f64> {
-    let g = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|(p, d)| (p - dp, d));
-    let (fl, _) = g(lo)?;
+/// The cruise on the domain piece (lo, hi) that ends at the target. The end position does
+/// not fall as vc grows (see [`Cruise::miss`]), so the piece holds a root only where its
+/// ends' misses differ in sign or one end's is within `tiny` of zero.
+fn piece_root(c: &Cruise, lo: &At, hi: &At, tiny: f64) -> Option<At> {
+    let (fl, _) = c.miss(lo);
     if fl >= 0.0 {
-        return (fl.abs() <= tiny).then_some(lo);
+        return (fl.abs() <= tiny).then_some(*lo);
     }
-    let (fh, _) = g(hi)?;
+    let (fh, _) = c.miss(hi);
     if fh <= 0.0 {
-        return (fh.abs() <= tiny).then_some(hi);
+        return (fh.abs() <= tiny).then_some(*hi);
     }
-    newton_root(lo, fl, hi, fh, &g)
+    newton_root(c, lo, fl, hi, fh)
 }
 
 /// A profile of `q` lasting exactly `t`, with jerks in the original frame.
@@ -424,11 +426,6 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
             return Some((c.phases, c.shape));
         }
     }
-    let s0 = State1 {
-        p: 0.0,
-        j: 0.0,
-        ..q.start
-    };
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
     let mut best: Option<Main> = None;
@@ -446,10 +443,13 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let (pieces, n) = cruise_domain(q, t, combo);
-        for &(lo, hi) in &pieces[..n] {
-            if let Some(vc) = piece_root(q, lo, hi, t, combo, s0, dp, tiny)
-                && let Some(ph) = cruise(q, vc, t, combo)
+        let c = Cruise { q, t, combo, dp };
+        let Some((pieces, n)) = cruise_domain(&c) else {
+            continue;
+        };
+        for (lo, hi) in &pieces[..n] {
+            if let Some(x) = piece_root(&c, lo, hi, tiny)
+                && let Some(ph) = c.phases(&x)
                 && q.accepts(&ph, 1.0)
             {
                 best = Some(ph);
@@ -492,6 +492,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
 mod tests {
     use super::*;
     use crate::motion::otg::problem::Limits1;
+    use crate::motion::state::State1;
     use rand::{RngExt, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -520,9 +521,10 @@ mod tests {
         }
     }
 
-    /// The closed-form slope of the end position matches a central difference, the end
-    /// position never falls along a domain piece, every piece point has slack ≥ 0, and just
-    /// past a piece's inner end the slack is negative (the pieces are the whole domain).
+    /// The closed-form miss matches the integrated phases and its slope a central
+    /// difference, the miss never falls along a domain piece, every piece point has
+    /// slack ≥ 0, and just past a piece's inner end the slack is negative (the pieces are the
+    /// whole domain).
     #[test]
     fn domain_pieces_and_residual_slope() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -536,10 +538,20 @@ mod tests {
                 j: 0.0,
                 ..q.start
             };
+            let dp = q.target.p - q.start.p;
             let band = q.lim.v_max - q.lim.v_min;
             for combo in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                let (pieces, n) = cruise_domain(&q, t, combo);
-                for &(lo, hi) in &pieces[..n] {
+                let c = Cruise {
+                    q: &q,
+                    t,
+                    combo,
+                    dp,
+                };
+                let Some((pieces, n)) = cruise_domain(&c) else {
+                    continue;
+                };
+                for (lo, hi) in &pieces[..n] {
+                    let (lo, hi) = (lo.vc, hi.vc);
                     assert!(lo <= hi, "{q:?} {combo:?} {lo} {hi}");
                     let mut last = f64::NEG_INFINITY;
                     for k in 0..=16 {
@@ -548,19 +560,24 @@ mod tests {
                         } else {
                             lo + (hi - lo) * (k as f64 / 16.0)
                         };
-                        let h = slack(&q, vc, t, combo);
+                        let h = c.slack(vc);
                         assert!(h >= -1e-12 * t, "{q:?} {combo:?} vc {vc} slack {h}");
-                        let Some((p, d)) = cruise_end(&q, vc, t, combo, s0) else {
+                        let Some(x) = c.at(vc).filter(|x| x.h >= 0.0) else {
                             continue;
                         };
-                        assert!(p >= last - 1e-12 * (1.0 + p.abs()), "{q:?} {combo:?}");
-                        last = p;
+                        let (f, d) = c.miss(&x);
+                        let end = c.phases(&x).expect("phases").end_state(s0).p - dp;
+                        let scale = 1.0 + dp.abs() + band * t;
+                        assert!(
+                            (end - f).abs() <= 1e-13 * scale,
+                            "{q:?} {combo:?} {f} {end}"
+                        );
+                        assert!(f >= last - 1e-13 * scale, "{q:?} {combo:?}");
+                        last = f;
                         let e = 1e-6 * band;
-                        if let (Some((pa, _)), Some((pb, _))) = (
-                            cruise_end(&q, vc - e, t, combo, s0),
-                            cruise_end(&q, vc + e, t, combo, s0),
-                        ) {
-                            let fd = (pb - pa) / (2.0 * e);
+                        let miss = |v: f64| c.at(v).filter(|x| x.h >= 0.0).map(|x| c.miss(&x).0);
+                        if let (Some(fa), Some(fb)) = (miss(vc - e), miss(vc + e)) {
+                            let fd = (fb - fa) / (2.0 * e);
                             assert!(
                                 (fd - d).abs() <= 1e-5 * (1.0 + d.abs()),
                                 "{q:?} {combo:?} vc {vc}: slope {d} vs {fd}"
@@ -573,10 +590,10 @@ mod tests {
                         let x = end + out * 1e-9 * band;
                         let inside_band = x > q.lim.v_min && x < q.lim.v_max;
                         let inside_existence = x > e_lo && x < e_hi;
-                        let other_piece = pieces[..n].iter().any(|&(a, b)| x >= a && x <= b);
+                        let other_piece = pieces[..n].iter().any(|(a, b)| x >= a.vc && x <= b.vc);
                         if inside_band && inside_existence && !other_piece {
                             assert!(
-                                slack(&q, x, t, combo) < 0.0,
+                                c.slack(x) < 0.0,
                                 "{q:?} {combo:?} piece ({lo}, {hi}) not maximal at {x}"
                             );
                         }
