@@ -105,6 +105,17 @@ impl Cruise<'_> {
         (f, x.h + 0.5 * (x.p1.r2 + x.p2.r1))
     }
 
+    /// The miss's second derivative in vc: the slack's slope, plus half the slopes of the
+    /// inner ramps, |peak|/j each, whose peaks move at s·j/(2·|peak|) below the limit (and
+    /// not at all on a hold).
+    fn miss_curvature(&self, x: &At) -> f64 {
+        let (s1, s2) = (sign(self.combo.0), sign(self.combo.1));
+        let (k1, k2) = (1.0 / x.p1.peak.abs(), 1.0 / x.p2.peak.abs());
+        let ramp1 = if x.p1.holds() { 0.0 } else { 0.5 * s1 * k1 };
+        let ramp2 = if x.p2.holds() { 0.0 } else { -0.5 * s2 * k2 };
+        -s1 * k1 + s2 * k2 + 0.5 * (ramp1 + ramp2)
+    }
+
     /// The profile's phases (`None` for a negative cruise).
     fn phases(&self, x: &At) -> Option<Main> {
         let mut ph = Main::new();
@@ -123,12 +134,16 @@ fn moment(p: &Pulse, a0: f64, a1: f64) -> f64 {
         + r2 * r2 * (pk + 2.0 * a1) * (1.0 / 6.0)
 }
 
-/// Most Newton steps of the residual search (quadratic: it stops far earlier).
+/// Most Halley steps of the residual search (cubic: it stops far earlier).
 const NEWTON_ITER: usize = 40;
+/// Relative Halley step below which one more step reaches the f64 resolution (the error
+/// after it is of the order of the step cubed) [1].
+const LAST_STEP_REL: f64 = 1e-7;
 
 /// The root of the non-decreasing miss in the sign-changing bracket `a` (miss `fa` < 0),
-/// `b` (`fb` > 0): Newton, kept inside the bracket (bisection where a step would leave it),
-/// from the regula-falsi point; Illinois where a pulse unexpectedly stops existing.
+/// `b` (`fb` > 0): Halley's method (the miss's first and second derivatives are known in
+/// closed form), kept inside the bracket (bisection where a step would leave it), from the
+/// regula-falsi point; Illinois where a pulse unexpectedly stops existing.
 fn newton_root(c: &Cruise, a: &At, fa: f64, b: &At, fb: f64) -> Option<At> {
     let (mut a, mut fa, mut b, mut fb) = (a.vc, fa, b.vc, fb);
     let mut x = (a * fb - b * fa) / (fb - fa);
@@ -137,11 +152,15 @@ fn newton_root(c: &Cruise, a: &At, fa: f64, b: &At, fb: f64) -> Option<At> {
     }
     let valid = |v: f64| c.at(v).filter(|y| y.h >= 0.0);
     let mut best = None;
+    let mut last = false;
     for _ in 0..NEWTON_ITER {
         let Some(at) = valid(x) else {
             let g = |v: f64| valid(v).map(|y| c.miss(&y).0);
             return refine(a, fa, b, fb, &g).and_then(valid);
         };
+        if last {
+            return Some(at);
+        }
         let (fx, dx) = c.miss(&at);
         if fx == 0.0 {
             return Some(at);
@@ -152,13 +171,17 @@ fn newton_root(c: &Cruise, a: &At, fa: f64, b: &At, fb: f64) -> Option<At> {
             (b, fb) = (x, fx);
         }
         best = Some(at);
-        let step = -fx / dx;
+        let ddx = c.miss_curvature(&at);
+        let halley = -2.0 * fx * dx / (2.0 * dx * dx - fx * ddx);
+        let step = if halley.is_finite() { halley } else { -fx / dx };
         if step.abs() <= 2.0 * f64::EPSILON * x.abs() {
             return best;
         }
         let mut nx = x + step;
         if !(nx > a && nx < b) {
             nx = 0.5 * (a + b);
+        } else if step.abs() <= LAST_STEP_REL * (b - a).abs().max(x.abs()) {
+            last = true;
         }
         if nx == x || (b - a) <= 2.0 * f64::EPSILON * a.abs().max(b.abs()) {
             return best;
@@ -576,12 +599,28 @@ mod tests {
                         last = f;
                         let e = 1e-6 * band;
                         let miss = |v: f64| c.at(v).filter(|x| x.h >= 0.0).map(|x| c.miss(&x).0);
-                        if let (Some(fa), Some(fb)) = (miss(vc - e), miss(vc + e)) {
+                        let slope = |v: f64| c.at(v).filter(|x| x.h >= 0.0).map(|x| c.miss(&x).1);
+                        if let (Some(fa), Some(fb), Some(da), Some(db)) =
+                            (miss(vc - e), miss(vc + e), slope(vc - e), slope(vc + e))
+                        {
                             let fd = (fb - fa) / (2.0 * e);
                             assert!(
                                 (fd - d).abs() <= 1e-5 * (1.0 + d.abs()),
                                 "{q:?} {combo:?} vc {vc}: slope {d} vs {fd}"
                             );
+                            // The curvature jumps where a pulse starts holding its limit.
+                            let (dd, dfd) = (c.miss_curvature(&x), (db - da) / (2.0 * e));
+                            let same_regime = [(vc - e), (vc + e)].iter().all(|&v| {
+                                c.at(v).is_some_and(|y| {
+                                    y.p1.holds() == x.p1.holds() && y.p2.holds() == x.p2.holds()
+                                })
+                            });
+                            if same_regime {
+                                assert!(
+                                    (dfd - dd).abs() <= 1e-3 * (1.0 + dd.abs()),
+                                    "{q:?} {combo:?} vc {vc}: curvature {dd} vs {dfd}"
+                                );
+                            }
                             checked += 1;
                         }
                     }
