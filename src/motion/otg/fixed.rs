@@ -350,17 +350,17 @@ fn domain_end(c: &Cruise, inside: At, outside: f64) -> At {
 /// Most pieces of a cruise domain.
 const MAX_PIECES: usize = 2;
 
-/// The intervals of cruise velocities whose pulses fit into `t` (within the velocity limits).
-///
-/// Each pulse's duration is a concave function of its velocity change (its slope 1/|peak|
-/// only falls as the peak grows, and stays at 1/a_lim on the hold), and each change is affine
-/// in vc, so the slack is convex in vc on the interval where both pulses exist (closed form,
-/// [`existence`]). It is therefore largest at that interval's ends, and the slack ≥ 0 set is
-/// the whole interval, a piece at either end, or both pieces. The slack is smallest where
-/// its slope −s1/|peak1| + s2/|peak2| vanishes: at an end for opposite shapes, where the two
-/// peaks are equal for equal ones (closed form). Each piece's inner end comes from
-/// [`domain_end`].
-fn cruise_domain(c: &Cruise) -> Option<([(At, At); MAX_PIECES], usize)> {
+/// A piece of the cruise domain.
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    /// Both ends, lower first, each with slack ≥ 0.
+    Full(At, At),
+    /// One end (slack ≥ 0) and a point beyond the other (slack < 0): the other end is only
+    /// looked for when the residual search gets there.
+    Half(At, f64),
+}
+
+fn cruise_domain(c: &Cruise) -> Option<([Piece; MAX_PIECES], usize)> {
     let (q, combo) = (c.q, c.combo);
     let l = &q.lim;
     let (e_lo, e_hi) = existence(q, combo);
@@ -370,7 +370,7 @@ fn cruise_domain(c: &Cruise) -> Option<([(At, At); MAX_PIECES], usize)> {
     }
     let x0 = inward(c, lo, hi)?;
     let x1 = inward(c, hi, x0.vc)?;
-    let mut out = [(x0, x1); MAX_PIECES];
+    let mut out = [Piece::Full(x0, x1); MAX_PIECES];
     let (h0, h1) = (x0.h, x1.h);
     if !(h0 >= 0.0) && !(h1 >= 0.0) {
         return None;
@@ -401,40 +401,104 @@ fn cruise_domain(c: &Cruise) -> Option<([(At, At); MAX_PIECES], usize)> {
     }
     let mut n = 0;
     if h0 >= 0.0 {
-        // With the smallest slack at m ≥ 0 (round-off only), the piece runs on past m.
-        let e = if hm >= 0.0 {
-            domain_end(c, m, x1.vc)
+        out[n] = if hm >= 0.0 {
+            // The smallest slack at m ≥ 0 yet an end < 0: round-off only; the piece runs on
+            // past m.
+            Piece::Full(x0, domain_end(c, m, x1.vc))
         } else {
-            domain_end(c, x0, m.vc)
+            Piece::Half(x0, m.vc)
         };
-        out[n] = (x0, e);
         n += 1;
     }
     if h1 >= 0.0 {
-        let e = if hm >= 0.0 {
-            domain_end(c, m, x0.vc)
+        out[n] = if hm >= 0.0 {
+            Piece::Full(domain_end(c, m, x0.vc), x1)
         } else {
-            domain_end(c, x1, m.vc)
+            Piece::Half(x1, m.vc)
         };
-        out[n] = (e, x1);
         n += 1;
     }
     Some((out, n))
 }
 
-/// The cruise on the domain piece (lo, hi) that ends at the target. The end position does
-/// not fall as vc grows (see [`Cruise::miss`]), so the piece holds a root only where its
-/// ends' misses differ in sign or one end's is within `tiny` of zero.
-fn piece_root(c: &Cruise, lo: &At, hi: &At, tiny: f64) -> Option<At> {
-    let (fl, _) = c.miss(lo);
-    if fl >= 0.0 {
-        return (fl.abs() <= tiny).then_some(*lo);
+/// The cruise on a domain piece that ends at the target. The end position does not fall as
+/// vc grows (see [`Cruise::miss`]), so a piece holds a root only where its ends' misses
+/// differ in sign or one end's is within `tiny` of zero.
+fn piece_root(c: &Cruise, piece: &Piece, tiny: f64) -> Option<At> {
+    match piece {
+        Piece::Full(lo, hi) => {
+            let (fl, _) = c.miss(lo);
+            if fl >= 0.0 {
+                return (fl.abs() <= tiny).then_some(*lo);
+            }
+            let (fh, _) = c.miss(hi);
+            if fh <= 0.0 {
+                return (fh.abs() <= tiny).then_some(*hi);
+            }
+            newton_root(c, lo, fl, hi, fh)
+        }
+        Piece::Half(inside, outside) => half_root(c, *inside, *outside, tiny),
     }
-    let (fh, _) = c.miss(hi);
-    if fh <= 0.0 {
-        return (fh.abs() <= tiny).then_some(*hi);
+}
+
+/// The root on a piece known by one end `a` and a point `out` beyond its other end: Halley
+/// from `a` towards `out` while the miss keeps its sign; the first iterate past the root
+/// gives a bracket, and the first past the domain's end makes that end be looked for
+/// ([`domain_end`], from the last iterate inside, close by) and its miss decide. When the
+/// root lies well inside the piece (the usual case) its far end is never computed.
+fn half_root(c: &Cruise, mut a: At, out: f64, tiny: f64) -> Option<At> {
+    let dir = if out > a.vc { 1.0 } else { -1.0 };
+    let (mut fa, mut da) = c.miss(&a);
+    // The miss grows with vc: towards larger vc a root needs fa < 0, towards smaller fa > 0.
+    if fa * dir >= 0.0 {
+        return (fa.abs() <= tiny).then_some(a);
     }
-    newton_root(c, lo, fl, hi, fh)
+    // The bracket of a and its sign-changing partner, lower first, for `newton_root`.
+    let bracket = |a: &At, fa: f64, b: &At, fb: f64| {
+        if fa < 0.0 {
+            newton_root(c, a, fa, b, fb)
+        } else {
+            newton_root(c, b, fb, a, fa)
+        }
+    };
+    let b = out;
+    for _ in 0..NEWTON_ITER {
+        let dd = c.miss_curvature(&a);
+        let halley = -2.0 * fa * da / (2.0 * da * da - fa * dd);
+        let step = if halley.is_finite() { halley } else { -fa / da };
+        if step.abs() <= 2.0 * f64::EPSILON * a.vc.abs() {
+            return Some(a);
+        }
+        let mut x = a.vc + step;
+        if !((x - a.vc) * dir > 0.0 && (b - x) * dir > 0.0) {
+            x = 0.5 * (a.vc + b);
+        }
+        if x == a.vc || (b - a.vc).abs() <= 2.0 * f64::EPSILON * a.vc.abs().max(b.abs()) {
+            return Some(a);
+        }
+        match c.at(x).filter(|y| y.h >= 0.0) {
+            None => {
+                // Past the domain's end: find it, and see whether the root lies before it.
+                let e = domain_end(c, a, x);
+                let (fe, _) = c.miss(&e);
+                if fe * dir <= 0.0 {
+                    return (fe.abs() <= tiny).then_some(e);
+                }
+                return bracket(&a, fa, &e, fe);
+            }
+            Some(y) => {
+                let (fy, dy) = c.miss(&y);
+                if fy == 0.0 {
+                    return Some(y);
+                }
+                if fy * dir > 0.0 {
+                    return bracket(&a, fa, &y, fy);
+                }
+                (a, fa, da) = (y, fy, dy);
+            }
+        }
+    }
+    Some(a)
 }
 
 /// A profile of `q` lasting exactly `t`, with jerks in the original frame.
@@ -470,8 +534,8 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         let Some((pieces, n)) = cruise_domain(&c) else {
             continue;
         };
-        for (lo, hi) in &pieces[..n] {
-            if let Some(x) = piece_root(&c, lo, hi, tiny)
+        for piece in &pieces[..n] {
+            if let Some(x) = piece_root(&c, piece, tiny)
                 && let Some(ph) = c.phases(&x)
                 && q.accepts(&ph, 1.0)
             {
@@ -573,8 +637,17 @@ mod tests {
                 let Some((pieces, n)) = cruise_domain(&c) else {
                     continue;
                 };
-                for (lo, hi) in &pieces[..n] {
-                    let (lo, hi) = (lo.vc, hi.vc);
+                let pieces: Vec<(f64, f64)> = pieces[..n]
+                    .iter()
+                    .map(|p| match p {
+                        Piece::Full(lo, hi) => (lo.vc, hi.vc),
+                        Piece::Half(inside, out) => {
+                            let e = domain_end(&c, *inside, *out).vc;
+                            (inside.vc.min(e), inside.vc.max(e))
+                        }
+                    })
+                    .collect();
+                for &(lo, hi) in &pieces {
                     assert!(lo <= hi, "{q:?} {combo:?} {lo} {hi}");
                     let mut last = f64::NEG_INFINITY;
                     for k in 0..=16 {
@@ -629,7 +702,7 @@ mod tests {
                         let x = end + out * 1e-9 * band;
                         let inside_band = x > q.lim.v_min && x < q.lim.v_max;
                         let inside_existence = x > e_lo && x < e_hi;
-                        let other_piece = pieces[..n].iter().any(|(a, b)| x >= a.vc && x <= b.vc);
+                        let other_piece = pieces.iter().any(|&(a, b)| x >= a && x <= b);
                         if inside_band && inside_existence && !other_piece {
                             assert!(
                                 c.slack(x) < 0.0,
