@@ -7,7 +7,7 @@
 //! residual in vc, solved by bracketing.
 
 use super::min_time::{Candidate, Candidates};
-use super::problem::Problem;
+use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
 use super::profile::{Direction, Main, Reached, Shape};
 use super::pulse::{Pulse, pulse_shape};
 use super::roots::refine;
@@ -114,6 +114,47 @@ impl Cruise<'_> {
         let ramp1 = if x.p1.holds() { 0.0 } else { 0.5 * s1 * k1 };
         let ramp2 = if x.p2.holds() { 0.0 } else { -0.5 * s2 * k2 };
         -s1 * k1 + s2 * k2 + 0.5 * (ramp1 + ramp2)
+    }
+
+    /// Whether the profile at `x`, whose miss is `miss`, passes [`Problem::accepts`], decided
+    /// from the closed form without integrating the phases; false sends the caller to the
+    /// integrating check. The accelerations are the two peaks (clipped to the limits by
+    /// construction) between the given end accelerations; the velocity is monotone on each
+    /// ramp and hold except where the acceleration crosses zero: at the cruise, and inside
+    /// the first ramp (at v0 − a0²/(2·j1)) or the last (at vf + af²/(2·j1)) when the peak
+    /// and that end's acceleration differ in sign. The end velocity and acceleration are the
+    /// target's by construction, the position is the target's within the miss (half the
+    /// tolerance, leaving the other half to the round-off of integrating the phases).
+    fn fast_accepts(&self, x: &At, miss: f64) -> bool {
+        let q = self.q;
+        let l = &q.lim;
+        let tol_v = LIMIT_REL_TOL * (l.v_max - l.v_min);
+        let tol_a = LIMIT_REL_TOL * (l.a_max - l.a_min);
+        let v_ok = |v: f64| v <= l.v_max + tol_v && v >= l.v_min - tol_v;
+        let a_ok = |a: f64| a <= l.a_max + tol_a && a >= l.a_min - tol_a;
+        let tol_p = END_REL_TOL * 1f64.max(self.dp.abs());
+        let (a0, af) = (q.start.a, q.target.a);
+        let (k1, k2) = (x.p1.peak, x.p2.peak);
+        let ext1 = if a0 * k1 < 0.0 {
+            q.start.v - a0 * a0 / (2.0 * x.p1.j1)
+        } else {
+            q.start.v
+        };
+        let ext2 = if af * k2 < 0.0 {
+            q.target.v + af * af / (2.0 * x.p2.j1)
+        } else {
+            q.target.v
+        };
+        miss.abs() <= 0.5 * tol_p
+            && x.h >= 0.0
+            && v_ok(q.start.v)
+            && v_ok(x.vc)
+            && v_ok(ext1)
+            && v_ok(ext2)
+            && a_ok(a0)
+            && a_ok(k1)
+            && a_ok(k2)
+            && a_ok(af)
     }
 
     /// The profile's phases (`None` for a negative cruise).
@@ -537,7 +578,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         for piece in &pieces[..n] {
             if let Some(x) = piece_root(&c, piece, tiny)
                 && let Some(ph) = c.phases(&x)
-                && q.accepts(&ph, 1.0)
+                && (c.fast_accepts(&x, c.miss(&x).0) || q.accepts(&ph, 1.0))
             {
                 best = Some(ph);
                 break;
@@ -615,7 +656,7 @@ mod tests {
     #[test]
     fn domain_pieces_and_residual_slope() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
-        let mut checked = 0;
+        let (mut checked, mut roots) = (0, 0);
         for _ in 0..400 {
             let q = random_problem(&mut rng);
             let t_min = super::super::min_time::candidates(&q).items[0].duration;
@@ -634,10 +675,10 @@ mod tests {
                     combo,
                     dp,
                 };
-                let Some((pieces, n)) = cruise_domain(&c) else {
+                let Some((raw, n)) = cruise_domain(&c) else {
                     continue;
                 };
-                let pieces: Vec<(f64, f64)> = pieces[..n]
+                let pieces: Vec<(f64, f64)> = raw[..n]
                     .iter()
                     .map(|p| match p {
                         Piece::Full(lo, hi) => (lo.vc, hi.vc),
@@ -647,6 +688,17 @@ mod tests {
                         }
                     })
                     .collect();
+                let tiny = 1e-11 * dp.abs().max(1.0);
+                for piece in &raw[..n] {
+                    if let Some(x) = piece_root(&c, piece, tiny) {
+                        let (f, _) = c.miss(&x);
+                        let ph = c.phases(&x).expect("phases");
+                        if c.fast_accepts(&x, f) {
+                            assert!(q.accepts(&ph, 1.0), "{q:?} {combo:?} {x:?}");
+                            roots += 1;
+                        }
+                    }
+                }
                 for &(lo, hi) in &pieces {
                     assert!(lo <= hi, "{q:?} {combo:?} {lo} {hi}");
                     let mut last = f64::NEG_INFINITY;
@@ -713,6 +765,6 @@ mod tests {
                 }
             }
         }
-        assert!(checked > 1000, "{checked}");
+        assert!(checked > 1000 && roots > 100, "{checked} {roots}");
     }
 }
