@@ -9,7 +9,7 @@
 use super::min_time::{Candidate, Candidates};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
 use super::profile::{Direction, Main, Reached, Shape};
-use super::pulse::{Pulse, pulse_shape};
+use super::pulse::{Pulse, PulseFrame};
 use super::roots::refine;
 
 /// Relative gap under which an extremal profile's duration counts as the prescribed one [1].
@@ -38,32 +38,32 @@ struct Cruise<'a> {
     combo: Combo,
     /// Target position relative to the start [·].
     dp: f64,
+    /// The first pulse's shape, from the start acceleration to 0.
+    f1: PulseFrame,
+    /// The second pulse's shape, from 0 to the target acceleration.
+    f2: PulseFrame,
+}
+
+impl<'a> Cruise<'a> {
+    fn new(q: &'a Problem, t: f64, combo: Combo) -> Self {
+        let l = &q.lim;
+        Cruise {
+            q,
+            t,
+            combo,
+            dp: q.target.p - q.start.p,
+            f1: PulseFrame::new(combo.0, q.start.a, 0.0, l.a_max, l.a_min, l.j_max),
+            f2: PulseFrame::new(combo.1, 0.0, q.target.a, l.a_max, l.a_min, l.j_max),
+        }
+    }
 }
 
 impl Cruise<'_> {
     /// The pulses around a cruise at `vc`, or `None` where one does not exist.
+    #[inline]
     fn at(&self, vc: f64) -> Option<At> {
-        let (q, l) = (self.q, &self.q.lim);
-        let p1 = pulse_shape(
-            self.combo.0,
-            q.start.v,
-            q.start.a,
-            vc,
-            0.0,
-            l.a_max,
-            l.a_min,
-            l.j_max,
-        )?;
-        let p2 = pulse_shape(
-            self.combo.1,
-            vc,
-            0.0,
-            q.target.v,
-            q.target.a,
-            l.a_max,
-            l.a_min,
-            l.j_max,
-        )?;
+        let p1 = self.f1.pulse(vc - self.q.start.v)?;
+        let p2 = self.f2.pulse(self.q.target.v - vc)?;
         Some(At {
             vc,
             p1,
@@ -571,7 +571,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let c = Cruise { q, t, combo, dp };
+        let c = Cruise::new(q, t, combo);
         let Some((pieces, n)) = cruise_domain(&c) else {
             continue;
         };
@@ -669,12 +669,7 @@ mod tests {
             let dp = q.target.p - q.start.p;
             let band = q.lim.v_max - q.lim.v_min;
             for combo in [(0, 0), (0, 1), (1, 0), (1, 1)] {
-                let c = Cruise {
-                    q: &q,
-                    t,
-                    combo,
-                    dp,
-                };
+                let c = Cruise::new(&q, t, combo);
                 let Some((raw, n)) = cruise_domain(&c) else {
                     continue;
                 };

@@ -79,6 +79,98 @@ fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Opt
     })
 }
 
+/// One pulse shape between fixed end accelerations under fixed limits, its constants
+/// precomputed for the many velocity changes a prescribed-duration search tries: the same
+/// result as [`pulse_shape`] but for the last bits (products by 1/j instead of quotients),
+/// and the tolerance's square root only where an edge case needs it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PulseFrame {
+    /// +1 for the up shape, −1 for the down shape.
+    s: f64,
+    /// End accelerations in the shape's own frame (multiplied by `s`) [·/s²].
+    a0: f64,
+    af: f64,
+    /// (a0² + af²)/2 [·²/s⁴].
+    base: f64,
+    /// The peak's lower bound max(a0, af) [·/s²].
+    lo: f64,
+    /// The acceleration limit on the shape's side, in its frame (> 0) [·/s²].
+    a_lim: f64,
+    j: f64,
+    inv_j: f64,
+    /// The velocity change of the two ramps at the limit, (2·a_lim² − a0² − af²)/(2j) [·/s].
+    ramps_at_lim: f64,
+    inv_lim: f64,
+}
+
+impl PulseFrame {
+    /// Shape `k` (0 = up, 1 = down) from acceleration `a0` to `af`.
+    pub(crate) fn new(k: usize, a0: f64, af: f64, a_max: f64, a_min: f64, j: f64) -> Self {
+        let (s, lim) = if k == 0 { (1.0, a_max) } else { (-1.0, a_min) };
+        let (a0, af, a_lim) = (s * a0, s * af, s * lim);
+        let base = (a0 * a0 + af * af) / 2.0;
+        PulseFrame {
+            s,
+            a0,
+            af,
+            base,
+            lo: a0.max(af),
+            a_lim,
+            j,
+            inv_j: 1.0 / j,
+            ramps_at_lim: (2.0 * a_lim * a_lim - a0 * a0 - af * af) / (2.0 * j),
+            inv_lim: 1.0 / a_lim,
+        }
+    }
+
+    /// The tolerance of [`shaped`] for the frame velocity change `dv`.
+    #[cold]
+    fn tol(&self, dv: f64) -> f64 {
+        PEAK_REL_TOL * (1.0 + self.lo.abs())
+            + (4.0 * f64::EPSILON * ((self.j * dv).abs() + self.base)).sqrt()
+    }
+
+    /// The pulse for the velocity change `dv` = vf − v0, or `None` where this shape does not
+    /// fit it.
+    #[inline]
+    pub(crate) fn pulse(&self, dv: f64) -> Option<Pulse> {
+        let dv = self.s * dv;
+        let rad = self.j * dv + self.base;
+        if rad < 0.0 {
+            return None;
+        }
+        let mut peak = rad.sqrt();
+        let lo = self.lo;
+        if peak < lo {
+            if peak < lo - self.tol(dv) {
+                return None;
+            }
+            peak = lo;
+        }
+        let mut hold = 0.0;
+        if peak > self.a_lim {
+            peak = self.a_lim;
+            if peak < lo && peak < lo - self.tol(dv) {
+                return None;
+            }
+            hold = (dv - self.ramps_at_lim) * self.inv_lim;
+            if hold < 0.0 && hold > -self.tol(dv) * self.inv_j {
+                hold = 0.0;
+            }
+            if !(hold >= 0.0) {
+                return None;
+            }
+        }
+        Some(Pulse {
+            r1: ((peak - self.a0) * self.inv_j).max(0.0),
+            hold,
+            r2: ((peak - self.af) * self.inv_j).max(0.0),
+            j1: self.s * self.j,
+            peak: self.s * peak,
+        })
+    }
+}
+
 /// Pulse shape `k` (0 = up, 1 = down) alone: entry `k` of [`pulse_shapes`].
 #[allow(clippy::too_many_arguments)]
 #[inline]
@@ -154,6 +246,40 @@ mod tests {
             "{e:?}"
         );
         p.duration()
+    }
+
+    /// The precomputed frame gives the pulse `pulse_shape` gives, to round-off.
+    #[test]
+    fn frame_matches_pulse_shape() {
+        let (a_max, a_min, j) = (1.3, -0.7, 2.1);
+        let mut n = 0;
+        for k in 0..2 {
+            for &(v0, a0, vf, af) in &[
+                (0.0, 0.0, 0.5, 0.0),
+                (0.0, 0.0, 3.0, 0.0),
+                (1.0, 0.5, -2.0, 0.3),
+                (0.0, 0.9, 0.1, 0.0),
+                (0.3, -0.6, 0.2, 0.0),
+                (0.0, 0.0, -4.0, -0.2),
+                (0.0, 0.0, 0.0, 0.0),
+            ] {
+                let want = pulse_shape(k, v0, a0, vf, af, a_max, a_min, j);
+                let got = PulseFrame::new(k, a0, af, a_max, a_min, j).pulse(vf - v0);
+                assert_eq!(want.is_some(), got.is_some(), "{k} {v0} {a0} {vf} {af}");
+                if let (Some(w), Some(g)) = (want, got) {
+                    for (x, y) in [
+                        (w.r1, g.r1),
+                        (w.hold, g.hold),
+                        (w.r2, g.r2),
+                        (w.peak, g.peak),
+                    ] {
+                        assert!((x - y).abs() <= 1e-14 * (1.0 + x.abs()), "{w:?} {g:?}");
+                    }
+                    n += 1;
+                }
+            }
+        }
+        assert!(n >= 7, "{n}");
     }
 
     #[test]
