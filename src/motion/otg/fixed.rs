@@ -3,8 +3,9 @@
 //! If an extremal profile already takes exactly T, it is used. Otherwise the profile is two
 //! time-optimal pulses joined by a cruise at a velocity vc below the limit: the pulse from the
 //! start to (vc, 0), a cruise for T − (pulse durations), the pulse from (vc, 0) to the target.
-//! Its end position is a continuous function of vc, so the position equation is a scalar
-//! residual in vc, solved by bracketing.
+//! The cruise velocities whose pulses fit form one or two intervals (the slack is convex in
+//! vc), and the end position is a closed-form, non-decreasing function of vc on them, so the
+//! position equation has at most one root per interval, found by Halley's method.
 
 use super::min_time::{Candidate, Candidates};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
