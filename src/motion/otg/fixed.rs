@@ -3,15 +3,15 @@
 //! If an extremal profile already takes exactly T, it is used. Otherwise the profile is two
 //! time-optimal pulses joined by a cruise at a velocity vc below the limit: the pulse from the
 //! start to (vc, 0), a cruise for T − (pulse durations), the pulse from (vc, 0) to the target.
-//! Its end position is a continuous function of vc, so the position equation is a scalar
-//! residual in vc, solved by bracketing.
+//! The cruise velocities whose pulses fit form one or two intervals (the slack is convex in
+//! vc), and the end position is a closed-form, non-decreasing function of vc on them, so the
+//! position equation has at most one root per interval, found by Halley's method.
 
 use super::min_time::{Candidate, Candidates};
-use super::problem::Problem;
-use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
-use super::pulse::{Pulse, pulse_shape};
-use super::roots::{SAMPLES, for_each_root_to_edges, refine};
-use crate::motion::state::State1;
+use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
+use super::profile::{Direction, Main, Reached, Shape};
+use super::pulse::{Pulse, PulseFrame};
+use super::roots::refine;
 
 /// Relative gap under which an extremal profile's duration counts as the prescribed one [1].
 const SAME_DURATION_REL: f64 = 1e-12;
@@ -19,59 +19,218 @@ const SAME_DURATION_REL: f64 = 1e-12;
 /// Which pulse shapes (0 = up, 1 = down) the cruise profile uses before and after the cruise.
 type Combo = (usize, usize);
 
-/// The two pulses around a cruise at `vc` with the shapes of `combo`.
-fn pulses(q: &Problem, vc: f64, combo: Combo) -> Option<(Pulse, Pulse)> {
-    let l = &q.lim;
-    let p1 = pulse_shape(
-        combo.0, q.start.v, q.start.a, vc, 0.0, l.a_max, l.a_min, l.j_max,
-    )?;
-    let p2 = pulse_shape(
-        combo.1, vc, 0.0, q.target.v, q.target.a, l.a_max, l.a_min, l.j_max,
-    )?;
-    Some((p1, p2))
+/// One cruise profile evaluated at a cruise velocity: its two pulses and its slack.
+#[derive(Debug, Clone, Copy)]
+struct At {
+    /// Cruise velocity [·/s].
+    vc: f64,
+    p1: Pulse,
+    p2: Pulse,
+    /// Slack t − (pulse durations), the cruise's duration when ≥ 0 [s].
+    h: f64,
 }
 
-/// The cruise profile through (vc, 0) of total duration `t`, if its phases are non-negative.
-fn cruise(q: &Problem, vc: f64, t: f64, combo: Combo) -> Option<Main> {
-    let (p1, p2) = pulses(q, vc, combo)?;
-    let tc = t - p1.duration() - p2.duration();
-    if !(tc >= 0.0) {
-        return None;
-    }
-    let mut ph = Main::new();
-    (p1.push_into(&mut ph) && ph.push(tc, 0.0) && p2.push_into(&mut ph)).then_some(ph)
+/// The cruise profiles of one pair of pulse shapes for one duration: what their evaluations
+/// share.
+#[derive(Debug, Clone, Copy)]
+struct Cruise<'a> {
+    q: &'a Problem,
+    t: f64,
+    combo: Combo,
+    /// Target position relative to the start [·].
+    dp: f64,
+    /// The first pulse's shape, from the start acceleration to 0.
+    f1: PulseFrame,
+    /// The second pulse's shape, from 0 to the target acceleration.
+    f2: PulseFrame,
 }
 
-/// The end position of [`cruise`] from `s0` without building its phases: the same phases,
-/// integrated in the same order (so the same value, to the bit), for the residual search.
-fn cruise_end(q: &Problem, vc: f64, t: f64, combo: Combo, s0: State1) -> Option<f64> {
-    let (p1, p2) = pulses(q, vc, combo)?;
-    let tc = t - p1.duration() - p2.duration();
-    if !(tc >= 0.0) {
-        return None;
-    }
-    let phases = [
-        (p1.r1, p1.j1),
-        (p1.hold, 0.0),
-        (p1.r2, -p1.j1),
-        (tc, 0.0),
-        (p2.r1, p2.j1),
-        (p2.hold, 0.0),
-        (p2.r2, -p2.j1),
-    ];
-    let mut s = s0;
-    let mut a_ref = s.a.abs();
-    for (dt, j) in phases {
-        if !(dt >= 0.0) || !dt.is_finite() {
-            return None;
-        }
-        // Zero-length phases are dropped, as `Phases::push` drops them.
-        if dt > 0.0 {
-            s = integrate(settle(s, j, a_ref), j, dt);
-            a_ref = a_ref.max(s.a.abs());
+impl<'a> Cruise<'a> {
+    fn new(q: &'a Problem, t: f64, combo: Combo) -> Self {
+        let l = &q.lim;
+        Cruise {
+            q,
+            t,
+            combo,
+            dp: q.target.p - q.start.p,
+            f1: PulseFrame::new(combo.0, q.start.a, 0.0, l.a_max, l.a_min, l.j_max),
+            f2: PulseFrame::new(combo.1, 0.0, q.target.a, l.a_max, l.a_min, l.j_max),
         }
     }
-    Some(s.p)
+}
+
+impl Cruise<'_> {
+    /// The pulses around a cruise at `vc`, or `None` where one does not exist.
+    #[inline]
+    fn at(&self, vc: f64) -> Option<At> {
+        let p1 = self.f1.pulse(vc - self.q.start.v)?;
+        let p2 = self.f2.pulse(self.q.target.v - vc)?;
+        Some(At {
+            vc,
+            p1,
+            p2,
+            h: self.t - p1.duration() - p2.duration(),
+        })
+    }
+
+    /// Slack at `vc` [s], or −∞ where a pulse does not exist.
+    #[cfg(test)]
+    fn slack(&self, vc: f64) -> f64 {
+        self.at(vc).map_or(f64::NEG_INFINITY, |x| x.h)
+    }
+
+    /// The slack's derivative in vc. A pulse's duration grows with its velocity change Δv (own
+    /// frame) at the rate 1/|peak|: the two ramps while the peak √(j·Δv + (a0² + af²)/2) is
+    /// below the limit, the hold at the limit (the same rate there). Δv1 = s1·(vc − v0),
+    /// Δv2 = s2·(vf − vc).
+    fn slack_slope(&self, x: &At) -> f64 {
+        -sign(self.combo.0) / x.p1.peak.abs() + sign(self.combo.1) / x.p2.peak.abs()
+    }
+
+    /// The end position's miss (end − target) and its derivative in vc, for a cruise of
+    /// non-negative duration, in closed form.
+    ///
+    /// With M1 = ∫ t·a dt over the first pulse and N2 = ∫ (d2 − t)·a dt over the second, the
+    /// end position is p0 + vc·T − M1 + N2 (integration by parts, each pulse having a = 0 at
+    /// the cruise), and N2 = d2·(vf − vc) − M2. Varying vc moves only the part of a pulse
+    /// behind its peak ramp's start (the peak's ramp, or the hold's end), which gives
+    /// dM1/dvc = d1 − r2,1/2 and dN2/dvc = −(d2 − r1,2/2) in either shape, so
+    /// dp/dvc = tc + (r2,1 + r1,2)/2 ≥ 0: the end position never falls as vc grows, and a
+    /// piece of the cruise domain holds at most one root (or an interval of them where the
+    /// derivative is zero, which needs tc = 0 and no inner ramps).
+    fn miss(&self, x: &At) -> (f64, f64) {
+        let q = self.q;
+        let m1 = moment(&x.p1, q.start.a, 0.0);
+        let m2 = moment(&x.p2, 0.0, q.target.a);
+        let f = x.vc * self.t - m1 + x.p2.duration() * (q.target.v - x.vc) - m2 - self.dp;
+        (f, x.h + 0.5 * (x.p1.r2 + x.p2.r1))
+    }
+
+    /// The miss's second derivative in vc: the slack's slope, plus half the slopes of the
+    /// inner ramps, |peak|/j each, whose peaks move at s·j/(2·|peak|) below the limit (and
+    /// not at all on a hold).
+    fn miss_curvature(&self, x: &At) -> f64 {
+        let (s1, s2) = (sign(self.combo.0), sign(self.combo.1));
+        let (k1, k2) = (1.0 / x.p1.peak.abs(), 1.0 / x.p2.peak.abs());
+        let ramp1 = if x.p1.holds() { 0.0 } else { 0.5 * s1 * k1 };
+        let ramp2 = if x.p2.holds() { 0.0 } else { -0.5 * s2 * k2 };
+        -s1 * k1 + s2 * k2 + 0.5 * (ramp1 + ramp2)
+    }
+
+    /// Whether the profile at `x`, whose miss is `miss`, passes [`Problem::accepts`], decided
+    /// from the closed form without integrating the phases; false sends the caller to the
+    /// integrating check. The accelerations are the two peaks (clipped to the limits by
+    /// construction) between the given end accelerations; the velocity is monotone on each
+    /// ramp and hold except where the acceleration crosses zero: at the cruise, and inside
+    /// the first ramp (at v0 − a0²/(2·j1)) or the last (at vf + af²/(2·j1)) when the peak
+    /// and that end's acceleration differ in sign. The end velocity and acceleration are the
+    /// target's by construction, the position is the target's within the miss (half the
+    /// tolerance, leaving the other half to the round-off of integrating the phases).
+    fn fast_accepts(&self, x: &At, miss: f64) -> bool {
+        let q = self.q;
+        let l = &q.lim;
+        let tol_v = LIMIT_REL_TOL * (l.v_max - l.v_min);
+        let tol_a = LIMIT_REL_TOL * (l.a_max - l.a_min);
+        let v_ok = |v: f64| v <= l.v_max + tol_v && v >= l.v_min - tol_v;
+        let a_ok = |a: f64| a <= l.a_max + tol_a && a >= l.a_min - tol_a;
+        let tol_p = END_REL_TOL * 1f64.max(self.dp.abs());
+        let (a0, af) = (q.start.a, q.target.a);
+        let (k1, k2) = (x.p1.peak, x.p2.peak);
+        let ext1 = if a0 * k1 < 0.0 {
+            q.start.v - a0 * a0 / (2.0 * x.p1.j1)
+        } else {
+            q.start.v
+        };
+        let ext2 = if af * k2 < 0.0 {
+            q.target.v + af * af / (2.0 * x.p2.j1)
+        } else {
+            q.target.v
+        };
+        miss.abs() <= 0.5 * tol_p
+            && x.h >= 0.0
+            && v_ok(q.start.v)
+            && v_ok(x.vc)
+            && v_ok(ext1)
+            && v_ok(ext2)
+            && a_ok(a0)
+            && a_ok(k1)
+            && a_ok(k2)
+            && a_ok(af)
+    }
+
+    /// The profile's phases (`None` for a negative cruise).
+    fn phases(&self, x: &At) -> Option<Main> {
+        let mut ph = Main::new();
+        (x.p1.push_into(&mut ph) && ph.push(x.h, 0.0) && x.p2.push_into(&mut ph)).then_some(ph)
+    }
+}
+
+/// ∫ t·a(t) dt over a pulse starting at t = 0 with acceleration `a0` and ending with `a1`:
+/// per linear piece of a, (its length)·(mean of t·a), exact for the quadratic integrand.
+fn moment(p: &Pulse, a0: f64, a1: f64) -> f64 {
+    let (r1, h, r2, pk) = (p.r1, p.hold, p.r2, p.peak);
+    let t2 = r1 + h;
+    r1 * r1 * (a0 + 2.0 * pk) * (1.0 / 6.0)
+        + pk * h * (2.0 * r1 + h) * 0.5
+        + t2 * r2 * (pk + a1) * 0.5
+        + r2 * r2 * (pk + 2.0 * a1) * (1.0 / 6.0)
+}
+
+/// Most Halley steps of the residual search (cubic: it stops far earlier).
+const NEWTON_ITER: usize = 40;
+/// Relative Halley step below which one more step reaches the f64 resolution (the error
+/// after it is of the order of the step cubed) [1].
+const LAST_STEP_REL: f64 = 1e-7;
+
+/// The root of the non-decreasing miss in the sign-changing bracket `a` (miss `fa` < 0),
+/// `b` (`fb` > 0): Halley's method (the miss's first and second derivatives are known in
+/// closed form), kept inside the bracket (bisection where a step would leave it), from the
+/// regula-falsi point; Illinois where a pulse unexpectedly stops existing.
+fn newton_root(c: &Cruise, a: &At, fa: f64, b: &At, fb: f64) -> Option<At> {
+    let (mut a, mut fa, mut b, mut fb) = (a.vc, fa, b.vc, fb);
+    let mut x = (a * fb - b * fa) / (fb - fa);
+    if !(x > a && x < b) {
+        x = 0.5 * (a + b);
+    }
+    let valid = |v: f64| c.at(v).filter(|y| y.h >= 0.0);
+    let mut best = None;
+    let mut last = false;
+    for _ in 0..NEWTON_ITER {
+        let Some(at) = valid(x) else {
+            let g = |v: f64| valid(v).map(|y| c.miss(&y).0);
+            return refine(a, fa, b, fb, &g).and_then(valid);
+        };
+        if last {
+            return Some(at);
+        }
+        let (fx, dx) = c.miss(&at);
+        if fx == 0.0 {
+            return Some(at);
+        }
+        if fx < 0.0 {
+            (a, fa) = (x, fx);
+        } else {
+            (b, fb) = (x, fx);
+        }
+        best = Some(at);
+        let ddx = c.miss_curvature(&at);
+        let halley = -2.0 * fx * dx / (2.0 * dx * dx - fx * ddx);
+        let step = if halley.is_finite() { halley } else { -fx / dx };
+        if step.abs() <= 2.0 * f64::EPSILON * x.abs() {
+            return best;
+        }
+        let mut nx = x + step;
+        if !(nx > a && nx < b) {
+            nx = 0.5 * (a + b);
+        } else if step.abs() <= LAST_STEP_REL * (b - a).abs().max(x.abs()) {
+            last = true;
+        }
+        if nx == x || (b - a) <= 2.0 * f64::EPSILON * a.abs().max(b.abs()) {
+            return best;
+        }
+        x = nx;
+    }
+    best
 }
 
 /// Bisection steps on the reduced jerk (each a full minimum-time solve; used rarely).
@@ -137,21 +296,15 @@ fn reduced_jerk(q: &Problem, t: f64) -> Option<(Main, Shape)> {
     done(found?)
 }
 
-/// Slack of the cruise: t − (pulse durations) [s], or −∞ where a pulse does not exist.
-fn slack(q: &Problem, vc: f64, t: f64, combo: Combo) -> f64 {
-    match pulses(q, vc, combo) {
-        Some((p1, p2)) => t - p1.duration() - p2.duration(),
-        None => f64::NEG_INFINITY,
-    }
+/// The sign of pulse shape `k` (0 = up, 1 = down).
+fn sign(k: usize) -> f64 {
+    if k == 0 { 1.0 } else { -1.0 }
 }
 
 /// Steps of a few f64 each tried when moving a closed-form existence end inward.
 const INWARD_STEPS: usize = 8;
-/// Iterations of the domain-end search (it stops far earlier, at the f64 resolution).
-const DOMAIN_ITER: usize = 100;
-/// Width of the boundary pair the domain-end search stops at, relative to the velocity band:
-/// below the resolution of the 32 bisection steps it stands in for [1].
-const DOMAIN_PAIR_REL: f64 = 1.0 / (1u64 << 34) as f64;
+/// Iterations of the domain-end search (Newton, quadratic: it stops far earlier).
+const DOMAIN_ITER: usize = 64;
 
 /// The velocity change a pulse shape needs at least, in its own frame (up: `s` = 1): its peak
 /// √(j·Δv + (a0² + af²)/2) must reach max(a0, af) [·/s].
@@ -164,7 +317,6 @@ fn min_change(s: f64, a0: f64, af: f64, j: f64) -> f64 {
 /// shape's smallest velocity change (ends only up to round-off; see [`inward`]).
 fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
     let j = q.lim.j_max;
-    let sign = |k: usize| if k == 0 { 1.0 } else { -1.0 };
     let (s1, s2) = (sign(combo.0), sign(combo.1));
     let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
     // First pulse v0 → vc: s1·(vc − v0) ≥ m1; second vc → vf: s2·(vf − vc) ≥ m2.
@@ -185,8 +337,8 @@ fn existence(q: &Problem, combo: Combo) -> (f64, f64) {
 }
 
 /// The first point from `e` towards `inside` (a few f64 steps at most) where both pulses
-/// exist, with its slack.
-fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64, f64)> {
+/// exist.
+fn inward(c: &Cruise, e: f64, inside: f64) -> Option<At> {
     let dir = if inside > e { 1.0 } else { -1.0 };
     let mut step = 4.0 * f64::EPSILON * e.abs().max(f64::MIN_POSITIVE);
     let mut x = e;
@@ -194,9 +346,8 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
         if (dir > 0.0 && x > inside) || (dir < 0.0 && x < inside) {
             return None;
         }
-        let h = slack(q, x, t, combo);
-        if h > f64::NEG_INFINITY {
-            return Some((x, h));
+        if let Some(at) = c.at(x) {
+            return Some(at);
         }
         x = e + dir * step;
         step *= 4.0;
@@ -204,197 +355,192 @@ fn inward(q: &Problem, e: f64, inside: f64, t: f64, combo: Combo) -> Option<(f64
     None
 }
 
-/// The last cruise velocity with non-negative slack between `inside` (slack `h_in` ≥ 0) and
-/// `outside` (negative slack, possibly −∞): Illinois where both slacks are finite (the slack
-/// is smooth and monotone there), bisection where a pulse does not exist.
-fn domain_end(
-    q: &Problem,
-    inside: f64,
-    h_in: f64,
-    outside: f64,
-    t: f64,
-    combo: Combo,
-) -> (f64, f64) {
-    let (mut a, mut ga) = (inside, h_in);
+/// The last cruise velocity with non-negative slack from `inside` (slack ≥ 0) towards
+/// `outside` (slack < 0), the slack being convex between them. Newton from the inside: on a
+/// convex function each tangent step lands short of the root, so every iterate keeps its
+/// slack ≥ 0 and the steps converge quadratically; bisection where the slope is unusable
+/// (infinite at a pulse's existence end, where its peak is zero).
+fn domain_end(c: &Cruise, inside: At, outside: f64) -> At {
+    let mut a = inside;
     let mut b = outside;
-    let mut gb = slack(q, b, t, combo);
-    let mut side = 0i8;
-    // Only as fine as the bisection it stands in for (see `replay_bisection`, which evaluates
-    // the few steps landing inside the pair): 2⁻³⁴ of the velocity band.
-    let tol = (q.lim.v_max - q.lim.v_min) * DOMAIN_PAIR_REL;
+    let mut first = true;
     for _ in 0..DOMAIN_ITER {
-        if (b - a).abs() <= tol {
+        if (b - a.vc).abs() <= 4.0 * f64::EPSILON * a.vc.abs().max(b.abs()) || a.h == 0.0 {
             break;
         }
-        let mut m = if gb.is_finite() {
-            (a * gb - b * ga) / (gb - ga)
-        } else {
-            0.5 * (a + b)
-        };
-        if !(m > a.min(b) && m < a.max(b)) {
-            m = 0.5 * (a + b);
+        let d = c.slack_slope(&a);
+        let step = -a.h / d;
+        let newton = a.vc + step;
+        let usable = d != 0.0
+            && d.is_finite()
+            && (newton - a.vc) * (b - a.vc) > 0.0
+            && (newton - a.vc).abs() < (b - a.vc).abs()
+            && !(first && step.abs() < (b - a.vc).abs() / 64.0);
+        first = false;
+        if usable && step.abs() <= 2.0 * f64::EPSILON * a.vc.abs() {
+            break;
         }
-        let gm = slack(q, m, t, combo);
-        if gm >= 0.0 {
-            (a, ga) = (m, gm);
-            if side == -1 && gb.is_finite() {
-                gb /= 2.0;
-            }
-            side = -1;
-            if gm == 0.0 {
-                break;
-            }
-        } else {
-            (b, gb) = (m, gm);
-            if side == 1 {
-                ga /= 2.0;
-            }
-            side = 1;
+        let m = if usable { newton } else { 0.5 * (a.vc + b) };
+        match c.at(m) {
+            Some(x) if x.h >= 0.0 => a = x,
+            _ => b = m,
         }
     }
-    (a, b)
+    a
 }
 
-/// Bisection steps locating an end of the cruise domain from the best point to the limit.
-/// The end is where these steps land (not the exact boundary): the fitted profiles, and so
-/// every sampled setpoint downstream, depend on it to the last bit.
-const DOMAIN_BISECTIONS: usize = 32;
+/// Most pieces of a cruise domain.
+const MAX_PIECES: usize = 2;
 
-/// The end of `DOMAIN_BISECTIONS` bisection steps between `v_in` (inside) and `limit`
-/// (outside), replayed against a known boundary pair: `a` inside, `b` outside, with every
-/// point from `v_in` to `a` inside and every point from `b` on outside (the slack is unimodal
-/// there). Only steps landing between `a` and `b` evaluate the slack, so the bisection costs
-/// comparisons, and its result is the one plain bisection gives.
-fn replay_bisection(q: &Problem, v_in: f64, limit: f64, ab: (f64, f64), t: f64, c: Combo) -> f64 {
-    let (mut a, mut b) = ab;
-    let dir = if limit > v_in { 1.0 } else { -1.0 };
-    let (mut inside, mut outside) = (v_in, limit);
-    for _ in 0..DOMAIN_BISECTIONS {
-        let m = 0.5 * (inside + outside);
-        let is_in = if dir * (m - a) <= 0.0 {
-            true
-        } else if dir * (m - b) >= 0.0 {
-            false
-        } else {
-            let g = slack(q, m, t, c) >= 0.0;
-            if g {
-                a = m;
-            } else {
-                b = m;
-            }
-            g
-        };
-        if is_in {
-            inside = m;
-        } else {
-            outside = m;
-        }
-    }
-    inside
+/// A piece of the cruise domain.
+#[derive(Debug, Clone, Copy)]
+enum Piece {
+    /// Both ends, lower first, each with slack ≥ 0.
+    Full(At, At),
+    /// One end (slack ≥ 0) and a point beyond the other (slack < 0): the other end is only
+    /// looked for when the residual search gets there.
+    Half(At, f64),
 }
 
-/// Plain bisection, the reference the replay stands in for (used if its premise fails).
-fn bisection(q: &Problem, v_in: f64, limit: f64, t: f64, c: Combo) -> f64 {
-    let (mut inside, mut outside) = (v_in, limit);
-    for _ in 0..DOMAIN_BISECTIONS {
-        let m = 0.5 * (inside + outside);
-        if slack(q, m, t, c) >= 0.0 {
-            inside = m;
-        } else {
-            outside = m;
-        }
-    }
-    inside
-}
-
-/// The interval of cruise velocities whose pulses fit into `t`. Each pulse's duration grows
-/// monotonically away from its natural velocity (where only the acceleration ramps to zero), so
-/// the slack is largest between the two natural velocities or at an extremal profile's peak;
-/// from the best such point the two ends are found by bisection.
-fn cruise_domain(q: &Problem, cands: &Candidates, t: f64, combo: Combo) -> Option<(f64, f64)> {
+fn cruise_domain(c: &Cruise) -> Option<([Piece; MAX_PIECES], usize)> {
+    let (q, combo) = (c.q, c.combo);
     let l = &q.lim;
-    let j = l.j_max;
-    let (s, f) = (q.start, q.target);
-    let n1 = s.v + s.a * s.a.abs() / (2.0 * j);
-    let n2 = f.v - f.a * f.a.abs() / (2.0 * j);
-    let consider = |best: &mut (f64, f64), vc: f64| {
-        let vc = vc.clamp(l.v_min, l.v_max);
-        let h = slack(q, vc, t, combo);
-        if h > best.0 {
-            *best = (h, vc);
-        }
-    };
-    let mut best = (f64::NEG_INFINITY, 0.0);
-    for k in 0..=4 {
-        consider(&mut best, n1 + (n2 - n1) * (k as f64 / 4.0));
-    }
-    for c in cands.as_slice() {
-        // The velocity where each extremal profile's acceleration crosses zero.
-        let mut st = State1 {
-            p: 0.0,
-            j: 0.0,
-            ..s
-        };
-        for i in 0..c.phases.n {
-            let (dt, jj) = (c.phases.t[i], c.phases.j[i]);
-            if jj != 0.0 {
-                let tz = -st.a / jj;
-                if tz > 0.0 && tz < dt {
-                    consider(&mut best, st.v - st.a * st.a / (2.0 * jj));
-                }
-            }
-            st = super::profile::integrate(st, jj, dt);
-        }
-    }
-    if !(best.0 >= 0.0) {
-        for k in 0..=SAMPLES {
-            consider(
-                &mut best,
-                l.v_min + (l.v_max - l.v_min) * (k as f64 / SAMPLES as f64),
-            );
-        }
-    }
-    let (h, v_in) = best;
-    if !(h >= 0.0) {
+    let (e_lo, e_hi) = existence(q, combo);
+    let (lo, hi) = (e_lo.max(l.v_min), e_hi.min(l.v_max));
+    if !(lo <= hi) {
         return None;
     }
-    let (e_lo, e_hi) = existence(q, combo);
-    // A close pair (inside, outside) at the domain's end towards `limit`.
-    let pair = |limit: f64| {
-        let e = if limit < v_in { e_lo } else { e_hi };
-        if e.is_finite()
-            && (e - limit) * (e - v_in) <= 0.0
-            && let Some((x, hx)) = inward(q, e, v_in, t, combo)
-        {
-            if !(hx >= 0.0) {
-                return domain_end(q, v_in, h, x, t, combo);
-            }
-            // Where the pulses stop existing the domain may end with slack to spare: the
-            // point just past the existence end is then outside.
-            let dir = if limit > v_in { 1.0 } else { -1.0 };
-            let y = x + dir * 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
-            if (y - limit) * dir < 0.0 {
-                let hy = slack(q, y, t, combo);
-                if !(hy >= 0.0) {
-                    return (x, y);
-                }
-                return domain_end(q, y, hy, limit, t, combo);
-            }
+    let x0 = inward(c, lo, hi)?;
+    let x1 = inward(c, hi, x0.vc)?;
+    let mut out = [Piece::Full(x0, x1); MAX_PIECES];
+    let (h0, h1) = (x0.h, x1.h);
+    if !(h0 >= 0.0) && !(h1 >= 0.0) {
+        return None;
+    }
+    let j = l.j_max;
+    let (v0, a0, vf, af) = (q.start.v, q.start.a, q.target.v, q.target.a);
+    let m = match combo {
+        (0, 1) => x1,
+        (1, 0) => x0,
+        (0, _) => {
+            let v = (0.5 * (v0 + vf) + (af * af - a0 * a0) / (4.0 * j)).clamp(x0.vc, x1.vc);
+            c.at(v).unwrap_or(At {
+                h: f64::NEG_INFINITY,
+                ..x0
+            })
         }
-        domain_end(q, v_in, h, limit, t, combo)
+        _ => {
+            let v = (0.5 * (v0 + vf) + (a0 * a0 - af * af) / (4.0 * j)).clamp(x0.vc, x1.vc);
+            c.at(v).unwrap_or(At {
+                h: f64::NEG_INFINITY,
+                ..x0
+            })
+        }
     };
-    let edge = |limit: f64| {
-        if slack(q, limit, t, combo) >= 0.0 {
-            return limit;
-        }
-        let x = replay_bisection(q, v_in, limit, pair(limit), t, combo);
-        if slack(q, x, t, combo) >= 0.0 {
-            x
+    let hm = m.h;
+    if hm >= 0.0 && h0 >= 0.0 && h1 >= 0.0 {
+        return Some((out, 1));
+    }
+    let mut n = 0;
+    if h0 >= 0.0 {
+        out[n] = if hm >= 0.0 {
+            // The smallest slack at m ≥ 0 yet an end < 0: round-off only; the piece runs on
+            // past m.
+            Piece::Full(x0, domain_end(c, m, x1.vc))
         } else {
-            bisection(q, v_in, limit, t, combo)
+            Piece::Half(x0, m.vc)
+        };
+        n += 1;
+    }
+    if h1 >= 0.0 {
+        out[n] = if hm >= 0.0 {
+            Piece::Full(domain_end(c, m, x0.vc), x1)
+        } else {
+            Piece::Half(x1, m.vc)
+        };
+        n += 1;
+    }
+    Some((out, n))
+}
+
+/// The cruise on a domain piece that ends at the target. The end position does not fall as
+/// vc grows (see [`Cruise::miss`]), so a piece holds a root only where its ends' misses
+/// differ in sign or one end's is within `tiny` of zero.
+fn piece_root(c: &Cruise, piece: &Piece, tiny: f64) -> Option<At> {
+    match piece {
+        Piece::Full(lo, hi) => {
+            let (fl, _) = c.miss(lo);
+            if fl >= 0.0 {
+                return (fl.abs() <= tiny).then_some(*lo);
+            }
+            let (fh, _) = c.miss(hi);
+            if fh <= 0.0 {
+                return (fh.abs() <= tiny).then_some(*hi);
+            }
+            newton_root(c, lo, fl, hi, fh)
+        }
+        Piece::Half(inside, outside) => half_root(c, *inside, *outside, tiny),
+    }
+}
+
+/// The root on a piece known by one end `a` and a point `out` beyond its other end: Halley
+/// from `a` towards `out` while the miss keeps its sign; the first iterate past the root
+/// gives a bracket, and the first past the domain's end makes that end be looked for
+/// ([`domain_end`], from the last iterate inside, close by) and its miss decide. When the
+/// root lies well inside the piece (the usual case) its far end is never computed.
+fn half_root(c: &Cruise, mut a: At, out: f64, tiny: f64) -> Option<At> {
+    let dir = if out > a.vc { 1.0 } else { -1.0 };
+    let (mut fa, mut da) = c.miss(&a);
+    // The miss grows with vc: towards larger vc a root needs fa < 0, towards smaller fa > 0.
+    if fa * dir >= 0.0 {
+        return (fa.abs() <= tiny).then_some(a);
+    }
+    // The bracket of a and its sign-changing partner, lower first, for `newton_root`.
+    let bracket = |a: &At, fa: f64, b: &At, fb: f64| {
+        if fa < 0.0 {
+            newton_root(c, a, fa, b, fb)
+        } else {
+            newton_root(c, b, fb, a, fa)
         }
     };
-    Some((edge(l.v_min), edge(l.v_max)))
+    let b = out;
+    for _ in 0..NEWTON_ITER {
+        let dd = c.miss_curvature(&a);
+        let halley = -2.0 * fa * da / (2.0 * da * da - fa * dd);
+        let step = if halley.is_finite() { halley } else { -fa / da };
+        if step.abs() <= 2.0 * f64::EPSILON * a.vc.abs() {
+            return Some(a);
+        }
+        let mut x = a.vc + step;
+        if !((x - a.vc) * dir > 0.0 && (b - x) * dir > 0.0) {
+            x = 0.5 * (a.vc + b);
+        }
+        if x == a.vc || (b - a.vc).abs() <= 2.0 * f64::EPSILON * a.vc.abs().max(b.abs()) {
+            return Some(a);
+        }
+        match c.at(x).filter(|y| y.h >= 0.0) {
+            None => {
+                // Past the domain's end: find it, and see whether the root lies before it.
+                let e = domain_end(c, a, x);
+                let (fe, _) = c.miss(&e);
+                if fe * dir <= 0.0 {
+                    return (fe.abs() <= tiny).then_some(e);
+                }
+                return bracket(&a, fa, &e, fe);
+            }
+            Some(y) => {
+                let (fy, dy) = c.miss(&y);
+                if fy == 0.0 {
+                    return Some(y);
+                }
+                if fy * dir > 0.0 {
+                    return bracket(&a, fa, &y, fy);
+                }
+                (a, fa, da) = (y, fy, dy);
+            }
+        }
+    }
+    Some(a)
 }
 
 /// A profile of `q` lasting exactly `t`, with jerks in the original frame.
@@ -409,11 +555,6 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
             return Some((c.phases, c.shape));
         }
     }
-    let s0 = State1 {
-        p: 0.0,
-        j: 0.0,
-        ..q.start
-    };
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
     let mut best: Option<Main> = None;
@@ -431,30 +572,19 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
-        let f = |vc: f64| cruise_end(q, vc, t, combo, s0).map(|p| p - dp);
-        let Some((lo, hi)) = cruise_domain(q, cands, t, combo) else {
+        let c = Cruise::new(q, t, combo);
+        let Some((pieces, n)) = cruise_domain(&c) else {
             continue;
         };
-        // Quick path: the residual usually changes sign once across the domain.
-        if let (Some(fl), Some(fh)) = (f(lo), f(hi))
-            && fl != 0.0
-            && (fl < 0.0) != (fh < 0.0)
-            && let Some(vc) = refine(lo, fl, hi, fh, &f)
-            && let Some(ph) = cruise(q, vc, t, combo)
-            && q.accepts(&ph, 1.0)
-        {
-            best = Some(ph);
-            break;
-        }
-        let sp = [q.start.v, q.target.v, dp / t, 0.0];
-        for_each_root_to_edges(lo, hi, &sp, tiny, &f, &mut |vc| {
-            if best.is_none()
-                && let Some(ph) = cruise(q, vc, t, combo)
-                && q.accepts(&ph, 1.0)
+        for piece in &pieces[..n] {
+            if let Some(x) = piece_root(&c, piece, tiny)
+                && let Some(ph) = c.phases(&x)
+                && (c.fast_accepts(&x, c.miss(&x).0) || q.accepts(&ph, 1.0))
             {
                 best = Some(ph);
+                break;
             }
-        });
+        }
         if best.is_some() {
             break;
         }
@@ -485,4 +615,152 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
             },
         )
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::motion::otg::problem::Limits1;
+    use crate::motion::state::State1;
+    use rand::{RngExt, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
+        let (v, a, j) = (
+            rng.random_range(0.2..5.0),
+            rng.random_range(0.2..5.0),
+            rng.random_range(0.2..20.0),
+        );
+        let lim = Limits1::symmetric(v, a, j);
+        let state = |rng: &mut ChaCha8Rng| {
+            let cap = (1.8 * j * v).sqrt();
+            let acc: f64 = rng.random_range(-0.9 * a..0.9 * a).clamp(-cap, cap);
+            let m = acc * acc / (2.0 * j);
+            State1 {
+                p: rng.random_range(-5.0..5.0),
+                v: rng.random_range(-0.9 * v..0.9 * v).clamp(-v + m, v - m),
+                a: acc,
+                j: 0.0,
+            }
+        };
+        Problem {
+            start: state(rng),
+            target: state(rng),
+            lim,
+        }
+    }
+
+    /// The closed-form miss matches the integrated phases and its slope a central
+    /// difference, the miss never falls along a domain piece, every piece point has
+    /// slack ≥ 0, and just past a piece's inner end the slack is negative (the pieces are the
+    /// whole domain).
+    #[test]
+    fn domain_pieces_and_residual_slope() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (mut checked, mut roots) = (0, 0);
+        for _ in 0..400 {
+            let q = random_problem(&mut rng);
+            let t_min = super::super::min_time::candidates(&q).items[0].duration;
+            let t = t_min * rng.random_range(1.0..2.0);
+            let s0 = State1 {
+                p: 0.0,
+                j: 0.0,
+                ..q.start
+            };
+            let dp = q.target.p - q.start.p;
+            let band = q.lim.v_max - q.lim.v_min;
+            for combo in [(0, 0), (0, 1), (1, 0), (1, 1)] {
+                let c = Cruise::new(&q, t, combo);
+                let Some((raw, n)) = cruise_domain(&c) else {
+                    continue;
+                };
+                let pieces: Vec<(f64, f64)> = raw[..n]
+                    .iter()
+                    .map(|p| match p {
+                        Piece::Full(lo, hi) => (lo.vc, hi.vc),
+                        Piece::Half(inside, out) => {
+                            let e = domain_end(&c, *inside, *out).vc;
+                            (inside.vc.min(e), inside.vc.max(e))
+                        }
+                    })
+                    .collect();
+                let tiny = 1e-11 * dp.abs().max(1.0);
+                for piece in &raw[..n] {
+                    if let Some(x) = piece_root(&c, piece, tiny) {
+                        let (f, _) = c.miss(&x);
+                        let ph = c.phases(&x).expect("phases");
+                        if c.fast_accepts(&x, f) {
+                            assert!(q.accepts(&ph, 1.0), "{q:?} {combo:?} {x:?}");
+                            roots += 1;
+                        }
+                    }
+                }
+                for &(lo, hi) in &pieces {
+                    assert!(lo <= hi, "{q:?} {combo:?} {lo} {hi}");
+                    let mut last = f64::NEG_INFINITY;
+                    for k in 0..=16 {
+                        let vc = if k == 16 {
+                            hi
+                        } else {
+                            lo + (hi - lo) * (k as f64 / 16.0)
+                        };
+                        let h = c.slack(vc);
+                        assert!(h >= -1e-12 * t, "{q:?} {combo:?} vc {vc} slack {h}");
+                        let Some(x) = c.at(vc).filter(|x| x.h >= 0.0) else {
+                            continue;
+                        };
+                        let (f, d) = c.miss(&x);
+                        let end = c.phases(&x).expect("phases").end_state(s0).p - dp;
+                        let scale = 1.0 + dp.abs() + band * t;
+                        assert!(
+                            (end - f).abs() <= 1e-13 * scale,
+                            "{q:?} {combo:?} {f} {end}"
+                        );
+                        assert!(f >= last - 1e-13 * scale, "{q:?} {combo:?}");
+                        last = f;
+                        let e = 1e-6 * band;
+                        let miss = |v: f64| c.at(v).filter(|x| x.h >= 0.0).map(|x| c.miss(&x).0);
+                        let slope = |v: f64| c.at(v).filter(|x| x.h >= 0.0).map(|x| c.miss(&x).1);
+                        if let (Some(fa), Some(fb), Some(da), Some(db)) =
+                            (miss(vc - e), miss(vc + e), slope(vc - e), slope(vc + e))
+                        {
+                            let fd = (fb - fa) / (2.0 * e);
+                            assert!(
+                                (fd - d).abs() <= 1e-5 * (1.0 + d.abs()),
+                                "{q:?} {combo:?} vc {vc}: slope {d} vs {fd}"
+                            );
+                            // The curvature jumps where a pulse starts holding its limit.
+                            let (dd, dfd) = (c.miss_curvature(&x), (db - da) / (2.0 * e));
+                            let same_regime = [(vc - e), (vc + e)].iter().all(|&v| {
+                                c.at(v).is_some_and(|y| {
+                                    y.p1.holds() == x.p1.holds() && y.p2.holds() == x.p2.holds()
+                                })
+                            });
+                            if same_regime {
+                                assert!(
+                                    (dfd - dd).abs() <= 1e-3 * (1.0 + dd.abs()),
+                                    "{q:?} {combo:?} vc {vc}: curvature {dd} vs {dfd}"
+                                );
+                            }
+                            checked += 1;
+                        }
+                    }
+                    let (e_lo, e_hi) = existence(&q, combo);
+                    for (end, out) in [(lo, -1.0), (hi, 1.0)] {
+                        let x = end + out * 1e-9 * band;
+                        let inside_band = x > q.lim.v_min && x < q.lim.v_max;
+                        let inside_existence = x > e_lo && x < e_hi;
+                        let other_piece = pieces.iter().any(|&(a, b)| x >= a && x <= b);
+                        if inside_band && inside_existence && !other_piece {
+                            assert!(
+                                c.slack(x) < 0.0,
+                                "{q:?} {combo:?} piece ({lo}, {hi}) not maximal at {x}"
+                            );
+                        }
+                    }
+                }
+            }
+        }
+        assert!(checked > 1000 && roots > 100, "{checked} {roots}");
+    }
 }
