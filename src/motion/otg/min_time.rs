@@ -776,8 +776,35 @@ pub(crate) fn candidates(q: &Problem) -> Candidates {
 
 /// [`candidates`] written into `out` (emptied first): a candidate list is 1.6 kB, and building
 /// it where it is kept saves the copies of returning it.
+/// The profile of one jerk phase, where the start lies on it: full jerk for (af − a0)/j
+/// reaches the target exactly. That is the state of every profile's last phase, the one a
+/// re-plan from inside that phase starts from. The families hold it only at a corner of their
+/// domain (both outer ramps of zero length), where the position residual touches zero instead
+/// of crossing it, so a root polished there can land on a neighbouring profile whose end is
+/// within the tolerance but whose duration is off by about the square root of it; offered
+/// first, the exact one is kept.
+fn single_phase(out: &mut Candidates, q: &Problem) {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    let tol_v = END_REL_TOL * (1.0f64).max(l.v_max - l.v_min);
+    for sign in [1.0, -1.0] {
+        let j = sign * l.j_max;
+        let t = (f.a - s.a) / j;
+        if !(t > 0.0 && t.is_finite()) {
+            continue;
+        }
+        // The velocity equation first: it rules out almost every start, for a few flops.
+        if (s.v + t * (s.a + 0.5 * j * t) - f.v).abs() > tol_v {
+            continue;
+        }
+        let mut ph = Main::new();
+        ph.push(t, l.j_max);
+        offer(out, q, &ph, sign, Reached::None);
+    }
+}
+
 pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     out.n = 0;
+    single_phase(out, q);
     let skip = frame_without_profiles(q);
     if skip != 0.0 {
         let sign = -skip;
@@ -984,6 +1011,51 @@ mod tests {
         let t = min_time(&q);
         assert!((t - 2.0 * 4f64.cbrt()).abs() < 1e-12, "{t}");
         assert!((t - 3.1748021039).abs() < 1e-10);
+    }
+
+    /// A start on the last phase of a profile (here the state 5.38 s into a 6.50 s profile,
+    /// found by the 10-million-case property run) reaches the target by that one phase: the
+    /// minimum is (af − a0)/j exactly, not the neighbouring three-phase profile 2.7e-5 s
+    /// longer whose end lies within the tolerance (which Ruckig 0.19 returns here).
+    #[test]
+    fn a_start_on_the_last_phase_takes_that_phase() {
+        let lim = Limits1::symmetric(4.130609906935914, 3.8442387301108196, 0.4115951221208228);
+        let q = Problem {
+            start: State1 {
+                p: -4.206933184726049,
+                v: -0.25963516423479116,
+                a: 0.46230848387214024,
+                j: 0.0,
+            },
+            target: rest(-4.304141608437659),
+            lim,
+        };
+        let one_phase = q.start.a / lim.j_max;
+        let got = min_time(&q);
+        assert!(
+            (got - one_phase).abs() <= 1e-12 * one_phase,
+            "{got} vs {one_phase}"
+        );
+        // And from a start built on a phase of −j for 0.8 s into rest at 2 (a0 = 0.8 j,
+        // v0 = −a0²/(2j)), in both frames.
+        for sign in [1.0, -1.0] {
+            let (j, t) = (sign * 1.7, 0.8);
+            let a0 = j * t;
+            let v0 = -a0 * t + 0.5 * j * t * t;
+            let p0 = 2.0 - (v0 * t + 0.5 * a0 * t * t - j * t * t * t / 6.0);
+            let q = Problem {
+                start: State1 {
+                    p: p0,
+                    v: v0,
+                    a: a0,
+                    j: 0.0,
+                },
+                target: rest(2.0),
+                lim: Limits1::symmetric(3.0, 4.0, 1.7),
+            };
+            let got = min_time(&q);
+            assert!((got - t).abs() <= 1e-12, "{sign}: {got} vs {t}");
+        }
     }
 
     #[test]
