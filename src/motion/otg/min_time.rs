@@ -913,7 +913,13 @@ const FRAME_ROUNDOFF: f64 = 64.0;
 fn frame_without_profiles(q: &Problem) -> f64 {
     let (s, f, l) = (q.start, q.target, q.lim);
     if !(s.v == 0.0 && s.a == 0.0 && f.v == 0.0 && f.a == 0.0) {
-        return 0.0;
+        return if moving_up_frame_empty(q) {
+            1.0
+        } else if moving_up_frame_empty(&q.mirrored()) {
+            -1.0
+        } else {
+            0.0
+        };
     }
     let dp = f.p - s.p;
     let (v_band, a_band) = (l.v_max - l.v_min, l.a_max - l.a_min);
@@ -935,6 +941,62 @@ fn frame_without_profiles(q: &Problem) -> f64 {
     } else {
         0.0
     }
+}
+
+/// Whether the up frame of a moving `q` (start inside its limits) provably holds no
+/// acceptable profile: the moving counterpart of [`frame_without_profiles`].
+///
+/// Every up-frame profile's acceleration is continuous and piecewise linear, so its velocity
+/// is least at an end or where the acceleration crosses zero upwards, which only a ramp of
+/// jerk +j does. In the families' shape a0 ↗ A1 ↘ A3 ↗ af those are the first ramp (from the
+/// start: v0 − a0²/(2j) when a0 < 0) and the last (into the end: v_e − a_e²/(2j) when
+/// a_e > 0); around a cruise the two pulses' rising ramps start or end at a = 0 on the cruise
+/// (v_max) or are those same first and last ramps. With the accepted end (v_e, a_e) within
+/// the end tolerances of the target, every velocity is at least v_lo − ε_v (v_lo the least of
+/// those values at the target, ε_v the tolerances' effect). Off the cruise (velocity v_max > 0)
+/// a profile lasts at most T = 4 ramps of at most (a_max − a_min)/j each and two holds, each
+/// changing the velocity by at most the band it stays in, (v_max + tol_v) − (v_lo − ε_v),
+/// at |a| ≥ min(a_max, −a_min). So it ends at p ≥ p0 + T·min(v_lo − ε_v, 0) less the
+/// round-off, while acceptance needs p ≤ p_f + tol_p: when Δp lies below twice that, the up
+/// frame is searched for nothing.
+fn moving_up_frame_empty(q: &Problem) -> bool {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    let j = l.j_max;
+    if !(s.v <= l.v_max
+        && s.v >= l.v_min
+        && s.a <= l.a_max
+        && s.a >= l.a_min
+        && l.v_max > 0.0
+        && l.a_max > 0.0
+        && l.a_min < 0.0
+        && j > 0.0)
+    {
+        return false;
+    }
+    let (v_band, a_band) = (l.v_max - l.v_min, l.a_max - l.a_min);
+    let tol_v = LIMIT_REL_TOL * v_band;
+    let tol_a_end = END_REL_TOL * a_band.max(1.0);
+    let eps_v = END_REL_TOL * v_band.max(1.0)
+        + (2.0 * f.a.abs() * tol_a_end + tol_a_end * tol_a_end) / (2.0 * j);
+    let mut v_lo = s.v.min(f.v).min(l.v_max);
+    if s.a < 0.0 {
+        v_lo = v_lo.min(s.v - s.a * s.a / (2.0 * j));
+    }
+    if f.a > 0.0 {
+        v_lo = v_lo.min(f.v - f.a * f.a / (2.0 * j));
+    }
+    let v_low = v_lo - 2.0 * eps_v;
+    let t_bound =
+        4.0 * a_band * (1.0 + 1e-9) / j + 2.0 * (l.v_max + tol_v - v_low) / l.a_max.min(-l.a_min);
+    let dp = f.p - s.p;
+    let tol_p = END_REL_TOL * dp.abs().max(1.0);
+    let v_scale = s.v.abs() + f.v.abs() + v_band;
+    let roundoff = FRAME_ROUNDOFF
+        * f64::EPSILON
+        * (s.p.abs() + f.p.abs() + dp.abs() + t_bound * (v_scale + a_band * t_bound));
+    let bound = 2.0 * (tol_p + t_bound * (-v_low).max(0.0) + roundoff);
+    // NaN-safe: a non-finite bound skips nothing.
+    dp < -bound
 }
 
 /// [`candidates`] by sampling alone (no closed form): the reference the closed form is tested
@@ -1174,5 +1236,74 @@ mod tests {
             }
         }
         assert!(skipped > 2000, "only {skipped} cases skipped a frame");
+    }
+
+    #[test]
+    fn the_skipped_frame_of_a_moving_dof_has_no_profile() {
+        // As above for moving states: `moving_up_frame_empty` skips a frame only when it is
+        // proved empty, so searching it anyway (closed form, sampled, dense) accepts nothing.
+        use rand::{RngExt, SeedableRng};
+        use rand_chacha::ChaCha8Rng;
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut skipped = 0;
+        for case in 0..6000 {
+            let scale = 10f64.powi(rng.random_range(-3..4));
+            let lim = Limits1 {
+                v_max: scale * rng.random_range(0.01..50.0),
+                v_min: -scale * rng.random_range(0.01..50.0),
+                a_max: scale * rng.random_range(0.01..50.0),
+                a_min: -scale * rng.random_range(0.01..50.0),
+                j_max: scale * rng.random_range(0.01..200.0),
+            };
+            let state = |rng: &mut ChaCha8Rng, p: f64| State1 {
+                p,
+                v: rng.random_range(lim.v_min..lim.v_max),
+                a: rng.random_range(lim.a_min..lim.a_max),
+                j: 0.0,
+            };
+            let p0 = rng.random_range(-1e3..1e3);
+            let start = state(&mut rng, p0);
+            let mut target = state(&mut rng, 0.0);
+            if case % 4 == 0 {
+                target.a = 0.0;
+            }
+            let q0 = Problem { start, target, lim };
+            // Distances near the bound of either frame, and ordinary ones.
+            let probe = |dp: f64| {
+                let mut q = q0;
+                q.target.p = p0 + dp;
+                q
+            };
+            let dp = match case % 3 {
+                0 => scale * rng.random_range(-10.0..10.0),
+                1 => {
+                    // Bisect for the up frame's bound, then step a little beyond it.
+                    let (mut a, mut b) = (-1e6 * scale, 0.0);
+                    for _ in 0..80 {
+                        let m = 0.5 * (a + b);
+                        if moving_up_frame_empty(&probe(m)) {
+                            a = m;
+                        } else {
+                            b = m;
+                        }
+                    }
+                    a * (1.0 + rng.random_range(0.0..1e-3))
+                }
+                _ => 10f64.powi(rng.random_range(-9..6)) * rng.random_range(-1.0..1.0),
+            };
+            let q = probe(dp);
+            let sign = frame_without_profiles(&q);
+            if sign == 0.0 {
+                continue;
+            }
+            skipped += 1;
+            let frame = if sign > 0.0 { q } else { q.mirrored() };
+            for (samples, closed) in [(SAMPLES, true), (SAMPLES, false), (DENSE_SAMPLES, false)] {
+                let mut out = Candidates::new();
+                families(&mut out, &q, &frame, sign, samples, closed);
+                assert_eq!(out.n, 0, "case {case}: {:?} in {q:?}", out.as_slice()[0]);
+            }
+        }
+        assert!(skipped > 1500, "only {skipped} cases skipped a frame");
     }
 }
