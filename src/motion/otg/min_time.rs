@@ -953,12 +953,12 @@ fn frame_without_profiles(q: &Problem) -> f64 {
 /// a_e > 0); around a cruise the two pulses' rising ramps start or end at a = 0 on the cruise
 /// (v_max) or are those same first and last ramps. With the accepted end (v_e, a_e) within
 /// the end tolerances of the target, every velocity is at least v_lo − ε_v (v_lo the least of
-/// those values at the target, ε_v the tolerances' effect). Off the cruise (velocity v_max > 0)
-/// a profile lasts at most T = 4 ramps of at most (a_max − a_min)/j each and two holds, each
-/// changing the velocity by at most the band it stays in, (v_max + tol_v) − (v_lo − ε_v),
-/// at |a| ≥ min(a_max, −a_min). So it ends at p ≥ p0 + T·min(v_lo − ε_v, 0) less the
-/// round-off, while acceptance needs p ≤ p_f + tol_p: when Δp lies below twice that, the up
-/// frame is searched for nothing.
+/// those values at the target, ε_v the tolerances' effect). Off the cruise (velocity
+/// v_max > 0) a profile lasts at most T = its ramps (their accelerations' ranges over j) and
+/// two holds, each changing the velocity by at most the band it stays in,
+/// (v_max + tol_v) − (v_lo − ε_v), at |a| ≥ min(a_max, −a_min). So it ends at
+/// p ≥ p0 + T·min(v_lo − ε_v, 0) less the round-off, while acceptance needs p ≤ p_f + tol_p:
+/// when Δp lies below twice that, the up frame is searched for nothing.
 fn moving_up_frame_empty(q: &Problem) -> bool {
     let (s, f, l) = (q.start, q.target, q.lim);
     let j = l.j_max;
@@ -966,6 +966,8 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
         && s.v >= l.v_min
         && s.a <= l.a_max
         && s.a >= l.a_min
+        && f.a <= l.a_max
+        && f.a >= l.a_min
         && l.v_max > 0.0
         && l.a_max > 0.0
         && l.a_min < 0.0
@@ -986,8 +988,17 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
         v_lo = v_lo.min(f.v - f.a * f.a / (2.0 * j));
     }
     let v_low = v_lo - 2.0 * eps_v;
-    let t_bound =
-        4.0 * a_band * (1.0 + 1e-9) / j + 2.0 * (l.v_max + tol_v - v_low) / l.a_max.min(-l.a_min);
+    // The ramps' accelerations: a0 exact, the peaks within their limits (plus tol_a), the end
+    // within tol_a_end of af. The shape a0 ↗ A1 ↘ A3 ↗ af ramps by at most
+    // (a_max − a0) + (a_max − a_min) + (af − a_min); each pulse, up (↗ A ↘) or down, by at
+    // most twice its peak's distance from the cruise's a = 0 plus its other end's.
+    let tol_a = LIMIT_REL_TOL * a_band;
+    let (a0, af) = (s.a, f.a);
+    let shape = 2.0 * a_band + af - a0;
+    let pulses =
+        (2.0 * l.a_max - a0).max(a0 - 2.0 * l.a_min) + (2.0 * l.a_max - af).max(af - 2.0 * l.a_min);
+    let ramps = shape.max(pulses) + 4.0 * tol_a + 2.0 * tol_a_end;
+    let t_bound = ramps / j + 2.0 * (l.v_max + tol_v - v_low) / l.a_max.min(-l.a_min);
     let dp = f.p - s.p;
     let tol_p = END_REL_TOL * dp.abs().max(1.0);
     let v_scale = s.v.abs() + f.v.abs() + v_band;
