@@ -3,38 +3,14 @@
 //!
 //! `cargo run --release --example otg_analyse [-- rest|moving [cases [rounds]]]`
 
-use pendant::motion::otg::{Limits1, analyse1};
-use pendant::motion::state::State1;
-use rand::{RngExt, SeedableRng};
+#[path = "otg_common/cases.rs"]
+mod cases;
+use cases::case;
+
+use pendant::motion::otg::analyse1;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
-
-/// The DoFs of one case, drawn as `otg_bench` draws them (same seed, same order).
-fn case(rng: &mut ChaCha8Rng, moving: bool) -> Vec<(State1, State1, Limits1)> {
-    (0..6)
-        .map(|_| {
-            let (v, a, j) = (
-                rng.random_range(0.2..5.0),
-                rng.random_range(0.2..5.0),
-                rng.random_range(0.2..20.0),
-            );
-            let l = Limits1::symmetric(v, a, j);
-            let cap = (1.8 * j * v).sqrt();
-            let (mut s, mut f) = (State1::default(), State1::default());
-            s.p = rng.random_range(-5.0..5.0);
-            f.p = rng.random_range(-5.0..5.0);
-            if moving {
-                s.a = rng.random_range(-0.9 * a..0.9 * a).clamp(-cap, cap);
-                let m = s.a * s.a / (2.0 * j);
-                s.v = rng.random_range(-0.9 * v..0.9 * v).clamp(-v + m, v - m);
-                f.a = rng.random_range(-0.9 * a..0.9 * a).clamp(-cap, cap);
-                let m = f.a * f.a / (2.0 * j);
-                f.v = rng.random_range(-0.9 * v..0.9 * v).clamp(-v + m, v - m);
-            }
-            (s, f, l)
-        })
-        .collect()
-}
 
 fn main() {
     let mut args = std::env::args().skip(1);
@@ -47,8 +23,8 @@ fn main() {
     for _ in 0..rounds {
         let t0 = Instant::now();
         for c in &cases {
-            for &(s, f, l) in c {
-                std::hint::black_box(analyse1(s, f, l).ok());
+            for d in c {
+                std::hint::black_box(analyse1(d.start, d.target, d.limits).ok());
             }
         }
         per_round.push(t0.elapsed().as_secs_f64() * 1e6 / n as f64);

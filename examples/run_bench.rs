@@ -45,6 +45,17 @@ END
     )
 }
 
+/// The run options of every run here: a 4 ms cycle, the jerk-limited profile, blending on.
+fn options() -> RunOptions {
+    RunOptions {
+        cycle: Cycle::parse("0.004").unwrap(),
+        profile: ProfileKind::Scurve,
+        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
+        start: None,
+        exact_stops: false,
+    }
+}
+
 struct Sink(SetpointWriter<AtomicFile>);
 
 /// A sink that only counts: the executor's own cost, without formatting or I/O.
@@ -94,13 +105,7 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64
     let loaded = pendant::lang::load(text.as_bytes());
     assert!(!loaded.has_errors(), "{:?}", loaded.diags);
     let cycle = Cycle::parse("0.004").unwrap();
-    let opts = RunOptions {
-        cycle,
-        profile: ProfileKind::Scurve,
-        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
-        start: None,
-        exact_stops: false,
-    };
+    let opts = options();
     let path = std::env::temp_dir().join(format!("pendant_run_bench_{}.csv", std::process::id()));
     let prismatic: Vec<bool> = (0..robot.dof()).map(|i| !robot.is_revolute(i)).collect();
     let (t0, c0) = (Instant::now(), cpu_s());
@@ -121,13 +126,7 @@ fn bench(robot: &pendant::kinematics::Robot, rounds: u64) -> (f64, u64, f64, f64
 fn executor_only(robot: &pendant::kinematics::Robot, rounds: u64) -> (u64, f64, f64) {
     let text = program(rounds);
     let loaded = pendant::lang::load(text.as_bytes());
-    let opts = RunOptions {
-        cycle: Cycle::parse("0.004").unwrap(),
-        profile: ProfileKind::Scurve,
-        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
-        start: None,
-        exact_stops: false,
-    };
+    let opts = options();
     let (t0, c0) = (Instant::now(), cpu_s());
     let mut sink = Discard(0);
     let (report, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut sink);
@@ -294,13 +293,7 @@ impl SetpointSink for Poses {
 fn ik_floor(robot: &pendant::kinematics::Robot, rounds: u64) -> f64 {
     let text = program(rounds);
     let loaded = pendant::lang::load(text.as_bytes());
-    let opts = RunOptions {
-        cycle: Cycle::parse("0.004").unwrap(),
-        profile: ProfileKind::Scurve,
-        max_time: pendant::exec::run::DEFAULT_MAX_TIME,
-        start: None,
-        exact_stops: false,
-    };
+    let opts = options();
     let mut poses = Poses(Vec::new());
     let (_, res) = run(&loaded, robot, &Inputs::none(), &opts, &mut poses);
     res.expect("the benchmark program runs");

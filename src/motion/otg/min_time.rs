@@ -1277,6 +1277,31 @@ mod tests {
         assert!(used > 4000, "only {used} cases");
     }
 
+    /// Random asymmetric limits at a random scale 10⁻³…10³: (scale, limits).
+    fn wide_limits(rng: &mut rand_chacha::ChaCha8Rng) -> (f64, Limits1) {
+        use rand::RngExt;
+        let scale = 10f64.powi(rng.random_range(-3..4));
+        let lim = Limits1 {
+            v_max: scale * rng.random_range(0.01..50.0),
+            v_min: -scale * rng.random_range(0.01..50.0),
+            a_max: scale * rng.random_range(0.01..50.0),
+            a_min: -scale * rng.random_range(0.01..50.0),
+            j_max: scale * rng.random_range(0.01..200.0),
+        };
+        (scale, lim)
+    }
+
+    /// Searches the frame `sign` of `q` that was proved empty anyway, closed form and sampled
+    /// (normal and dense grids), and expects nothing accepted.
+    fn assert_frame_empty(q: &Problem, sign: f64, case: usize) {
+        let frame = if sign > 0.0 { *q } else { q.mirrored() };
+        for (samples, closed) in [(SAMPLES, true), (SAMPLES, false), (DENSE_SAMPLES, false)] {
+            let mut out = Candidates::new();
+            families(&mut out, q, &frame, sign, samples, closed);
+            assert_eq!(out.n, 0, "case {case}: {:?} in {q:?}", out.as_slice()[0]);
+        }
+    }
+
     #[test]
     fn the_skipped_frame_of_a_rest_to_rest_move_has_no_profile() {
         // `frame_without_profiles` skips a frame only when it is proved empty: search it anyway,
@@ -1287,14 +1312,7 @@ mod tests {
         let mut skipped = 0;
         for case in 0..4000 {
             // Wide scales, and distances down to the bound, where the proof is tightest.
-            let scale = 10f64.powi(rng.random_range(-3..4));
-            let lim = Limits1 {
-                v_max: scale * rng.random_range(0.01..50.0),
-                v_min: -scale * rng.random_range(0.01..50.0),
-                a_max: scale * rng.random_range(0.01..50.0),
-                a_min: -scale * rng.random_range(0.01..50.0),
-                j_max: scale * rng.random_range(0.01..200.0),
-            };
+            let (scale, lim) = wide_limits(&mut rng);
             let p0 = rng.random_range(-1e3..1e3);
             let dp = match case % 3 {
                 0 => scale * rng.random_range(-10.0..10.0),
@@ -1311,12 +1329,7 @@ mod tests {
                 continue;
             }
             skipped += 1;
-            let frame = if sign > 0.0 { q } else { q.mirrored() };
-            for (samples, closed) in [(SAMPLES, true), (SAMPLES, false), (DENSE_SAMPLES, false)] {
-                let mut out = Candidates::new();
-                families(&mut out, &q, &frame, sign, samples, closed);
-                assert_eq!(out.n, 0, "case {case}: {:?} in {q:?}", out.as_slice()[0]);
-            }
+            assert_frame_empty(&q, sign, case);
         }
         assert!(skipped > 2000, "only {skipped} cases skipped a frame");
     }
@@ -1330,14 +1343,7 @@ mod tests {
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         let mut skipped = 0;
         for case in 0..6000 {
-            let scale = 10f64.powi(rng.random_range(-3..4));
-            let lim = Limits1 {
-                v_max: scale * rng.random_range(0.01..50.0),
-                v_min: -scale * rng.random_range(0.01..50.0),
-                a_max: scale * rng.random_range(0.01..50.0),
-                a_min: -scale * rng.random_range(0.01..50.0),
-                j_max: scale * rng.random_range(0.01..200.0),
-            };
+            let (scale, lim) = wide_limits(&mut rng);
             let state = |rng: &mut ChaCha8Rng, p: f64| State1 {
                 p,
                 v: rng.random_range(lim.v_min..lim.v_max),
@@ -1380,12 +1386,7 @@ mod tests {
                 continue;
             }
             skipped += 1;
-            let frame = if sign > 0.0 { q } else { q.mirrored() };
-            for (samples, closed) in [(SAMPLES, true), (SAMPLES, false), (DENSE_SAMPLES, false)] {
-                let mut out = Candidates::new();
-                families(&mut out, &q, &frame, sign, samples, closed);
-                assert_eq!(out.n, 0, "case {case}: {:?} in {q:?}", out.as_slice()[0]);
-            }
+            assert_frame_empty(&q, sign, case);
         }
         assert!(skipped > 1500, "only {skipped} cases skipped a frame");
     }
