@@ -549,7 +549,97 @@ fn half_root(c: &Cruise, mut a: At, out: f64, tiny: f64) -> Option<At> {
 /// duration, where no duration is blocked. Between two extremal durations a failure of the
 /// cruise profiles almost always means a blocked interval, and proving it with the fallbacks
 /// costs far more than moving on to the next extremal duration (which the caller then does).
+/// Newton steps on the ramp time of a rest-to-rest cruise without plateaus [1].
+const REST_NEWTON_STEPS: usize = 60;
+
+/// From rest to rest with symmetric limits, the cruise profile of duration `t` in closed form
+/// (None where it does not apply: the caller's search then decides). Both pulses are the
+/// time-optimal pulse between 0 and the cruise velocity vc, each of duration D(vc) and
+/// covering vc·D/2, so Δp = vc·(t − D): with plateaus (vc ≥ a²/j, D = vc/a + a/j) a
+/// quadratic in vc, its smaller root; without (ramps of u = √(vc/j), D = 2u) j·u²·(t − 2u) =
+/// Δp, increasing in u up to where the cruise vanishes (u = t/4), its one root by Newton.
+/// The same profile the general search finds first (up into the cruise, down out of it).
+fn rest_to_rest(q: &Problem, t: f64) -> Option<Main> {
+    let (s, f, l) = (q.start, q.target, q.lim);
+    let at_rest = |x: crate::motion::state::State1| x.v == 0.0 && x.a == 0.0;
+    if !(at_rest(s) && at_rest(f) && l.a_min == -l.a_max && l.v_min == -l.v_max) {
+        return None;
+    }
+    let dp = f.p - s.p;
+    if dp == 0.0 || !(t > 0.0) {
+        return None;
+    }
+    let (sign, d) = (dp.signum(), dp.abs());
+    let (a, j) = (l.a_max, l.j_max);
+    let mut ph = Main::new();
+    let b = t - a / j;
+    let disc = b * b - 4.0 * d / a;
+    let vc_plateau = if disc >= 0.0 {
+        // The smaller root, written without cancellation.
+        2.0 * d / (b + disc.sqrt())
+    } else {
+        f64::NAN
+    };
+    if vc_plateau >= a * a / j && b > 0.0 {
+        let vc = vc_plateau;
+        let (ramp, hold) = (a / j, vc / a - a / j);
+        let cruise = t - 2.0 * (vc / a + a / j);
+        if !(cruise >= 0.0 && vc <= l.v_max) {
+            return None;
+        }
+        for (dt, jj) in [
+            (ramp, j),
+            (hold, 0.0),
+            (ramp, -j),
+            (cruise, 0.0),
+            (ramp, -j),
+            (hold, 0.0),
+            (ramp, j),
+        ] {
+            if dt > 0.0 {
+                ph.push(dt, sign * jj);
+            }
+        }
+        return Some(ph);
+    }
+    // No plateaus: g(u) = j·u²·(t − 2u) − Δp, increasing on (0, t/3) ⊃ (0, t/4].
+    let g = |u: f64| j * u * u * (t - 2.0 * u) - d;
+    let hi = 0.25 * t;
+    if !(g(hi) >= 0.0) {
+        return None;
+    }
+    // From the cube-free estimate u² ≈ Δp/(j·t), which lies at or below the root.
+    let mut u = (d / (j * t)).sqrt().min(hi);
+    for _ in 0..REST_NEWTON_STEPS {
+        let slope = j * u * (2.0 * t - 6.0 * u);
+        if !(slope > 0.0) {
+            break;
+        }
+        let next = (u - g(u) / slope).clamp(0.0, hi);
+        let done = (next - u).abs() <= f64::EPSILON * u;
+        u = next;
+        if done {
+            break;
+        }
+    }
+    let cruise = t - 4.0 * u;
+    if !(u > 0.0 && cruise >= 0.0 && j * u <= a && j * u * u <= l.v_max) {
+        return None;
+    }
+    for (dt, jj) in [(u, j), (u, -j), (cruise, 0.0), (u, -j), (u, j)] {
+        if dt > 0.0 {
+            ph.push(dt, sign * jj);
+        }
+    }
+    Some(ph)
+}
+
 pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shape)> {
+    fit_with(q, cands, t, true)
+}
+
+/// [`fit`], with the rest-to-rest closed form or (`closed` false, for its test) without.
+fn fit_with(q: &Problem, cands: &Candidates, t: f64, closed: bool) -> Option<(Main, Shape)> {
     for c in cands.as_slice() {
         if (c.duration - t).abs() <= SAME_DURATION_REL * t.max(1.0) {
             return Some((c.phases, c.shape));
@@ -557,7 +647,7 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
     }
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
-    let mut best: Option<Main> = None;
+    let mut best: Option<Main> = rest_to_rest(q, t).filter(|ph| closed && q.accepts(ph, 1.0));
     // Try first the shapes a cruise at the mean velocity would use: up into it when it lies
     // above where the start acceleration settles, down out of it towards the target.
     let j = q.lim.j_max;
@@ -572,6 +662,9 @@ pub(crate) fn fit(q: &Problem, cands: &Candidates, t: f64) -> Option<(Main, Shap
         (1 - first.0, 1 - first.1),
     ];
     for combo in order {
+        if best.is_some() {
+            break;
+        }
         let c = Cruise::new(q, t, combo);
         let Some((pieces, n)) = cruise_domain(&c) else {
             continue;
@@ -623,6 +716,61 @@ mod tests {
     use crate::motion::otg::problem::Limits1;
     use crate::motion::state::State1;
     use rand::{RngExt, SeedableRng};
+
+    /// From rest to rest with symmetric limits the closed-form cruise profile is the one the
+    /// search finds (same phases, durations within round-off), at the asked duration, accepted.
+    #[test]
+    fn rest_to_rest_closed_form_is_what_the_search_finds() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(31);
+        let (mut plateaus, mut ramps) = (0, 0);
+        for case in 0..3000 {
+            let scale = 10f64.powi(rng.random_range(-2..3));
+            let lim = Limits1::symmetric(
+                scale * rng.random_range(0.2..5.0),
+                scale * rng.random_range(0.2..5.0),
+                scale * rng.random_range(0.2..20.0),
+            );
+            let p0 = rng.random_range(-5.0..5.0) * scale;
+            let dp = rng.random_range(-10.0..10.0) * scale;
+            let q = Problem {
+                start: State1 {
+                    p: p0,
+                    ..State1::default()
+                },
+                target: State1 {
+                    p: p0 + dp,
+                    ..State1::default()
+                },
+                lim,
+            };
+            let cands = super::super::min_time::candidates(&q);
+            let t = cands.as_slice()[0].duration * (1.0 + rng.random_range(1e-6..2.0));
+            let closed = rest_to_rest(&q, t).expect("applies from rest to rest");
+            assert!(q.accepts(&closed, 1.0), "case {case}");
+            assert!((closed.duration() - t).abs() <= 1e-12 * t, "case {case}");
+            let (searched, _) = fit_with(&q, &cands, t, false).expect("the search fits it");
+            assert_eq!(
+                closed.n, searched.n,
+                "case {case}: {closed:?} vs {searched:?}"
+            );
+            for k in 0..closed.n {
+                assert_eq!(closed.j[k], searched.j[k], "case {case}");
+                assert!(
+                    (closed.t[k] - searched.t[k]).abs() <= 1e-9 * t,
+                    "case {case}: phase {k}: {closed:?} vs {searched:?}"
+                );
+            }
+            if closed.n == 7 {
+                plateaus += 1;
+            } else {
+                ramps += 1;
+            }
+        }
+        assert!(
+            plateaus > 300 && ramps > 300,
+            "{plateaus} with plateaus, {ramps} without"
+        );
+    }
     use rand_chacha::ChaCha8Rng;
 
     fn random_problem(rng: &mut ChaCha8Rng) -> Problem {
