@@ -5,115 +5,23 @@
 //! sphere, the curve inside it, position, tangent, curvature vector, orientation and angular
 //! rate continuous at both joins, and shorter than the path it replaces.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+#[path = "common/random_paths.rs"]
+mod random_paths;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use pendant::motion::blend::{
     BlendOutcome, CornerBlend, NoBlend, blend_corner, blend_paths, blend_paths_within,
 };
-use pendant::motion::path::{Arc, CartesianPath, CircType, Geometry, OriType};
+use pendant::motion::path::{Arc, CartesianPath, Geometry, OriType};
 use pendant::motion::spline::{SplineKind, SplinePath, SplinePoint};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use std::f64::consts::PI;
+use random_paths::{close, frame, motion, rotation, unit};
 
 /// Tolerance of the sphere, of the joins and of the agreement with `blend_corner`.
 const TOL: f64 = 1e-9;
 
 /// Corners per combination.
 const CASES: usize = 1500;
-
-fn unit(r: &mut ChaCha8Rng) -> Vector3<f64> {
-    loop {
-        let v = Vector3::new(
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-        );
-        let n = v.norm();
-        if n > 0.1 && n <= 1.0 {
-            return v / n;
-        }
-    }
-}
-
-fn rotation(r: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_scaled_axis(unit(r) * r.random_range(0.0..PI))
-}
-
-fn frame(p: Vector3<f64>, q: UnitQuaternion<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::from(p), q)
-}
-
-fn ori_type(r: &mut ChaCha8Rng) -> OriType {
-    if r.random_range(0..4) == 0 {
-        OriType::Constant
-    } else {
-        OriType::Var
-    }
-}
-
-/// Orthonormal e1, e2 of a random plane.
-fn plane(r: &mut ChaCha8Rng) -> (Vector3<f64>, Vector3<f64>) {
-    let e1 = unit(r);
-    let mut e2 = unit(r);
-    while e1.cross(&e2).norm() < 0.2 {
-        e2 = unit(r);
-    }
-    let e2 = (e2 - e1 * e1.dot(&e2)).normalize();
-    (e1, e2)
-}
-
-/// A random motion ending (`ends_at_corner`) or starting at `corner`, with orientation
-/// `q_corner` there.
-fn motion(
-    r: &mut ChaCha8Rng,
-    circ: bool,
-    corner: Vector3<f64>,
-    q_corner: UnitQuaternion<f64>,
-    ends_at_corner: bool,
-) -> CartesianPath {
-    let q_far = rotation(r);
-    if !circ {
-        let far = corner + unit(r) * r.random_range(0.005..2.0);
-        let (a, b) = if ends_at_corner {
-            (frame(far, q_far), frame(corner, q_corner))
-        } else {
-            (frame(corner, q_corner), frame(far, q_far))
-        };
-        return CartesianPath::lin(&a, &b, ori_type(r)).unwrap();
-    }
-    let radius = r.random_range(0.02..2.0);
-    let sweep = r.random_range(5f64..340.0).to_radians();
-    let (e1, e2) = plane(r);
-    let at = |center: Vector3<f64>, th: f64| center + (e1 * th.cos() + e2 * th.sin()) * radius;
-    let circ_type = if r.random_range(0..2) == 0 {
-        CircType::Base
-    } else {
-        CircType::Path
-    };
-    let ori = ori_type(r);
-    if ends_at_corner {
-        // start at angle 0, corner at the sweep.
-        let center = corner - (e1 * sweep.cos() + e2 * sweep.sin()) * radius;
-        let start = frame(at(center, 0.0), q_far);
-        let aux = at(center, sweep / 2.0);
-        CartesianPath::circ(&start, &aux, &frame(corner, q_corner), None, ori, circ_type).unwrap()
-    } else {
-        let center = corner - e1 * radius;
-        let aux = at(center, sweep / 2.0);
-        let end = frame(at(center, sweep), q_far);
-        // Sometimes KUKA's CA, either way round the circle.
-        let ca = match r.random_range(0..4) {
-            0 => Some(r.random_range(10f64..500.0).to_radians()),
-            1 => Some(-r.random_range(10f64..500.0).to_radians()),
-            _ => None,
-        };
-        CartesianPath::circ(&frame(corner, q_corner), &aux, &end, ca, ori, circ_type).unwrap()
-    }
-}
-
-fn close(a: &Vector3<f64>, b: &Vector3<f64>, tol: f64) -> bool {
-    (a - b).norm() <= tol
-}
 
 /// `blend_paths` and `blend_corner` agree on one corner.
 fn agree(inc: &CartesianPath, out: &CartesianPath, zone: f64, what: &str) -> bool {

@@ -7,12 +7,15 @@
 //! rate, and no NaN. A proptest feeds arbitrary, often degenerate blocks (NaN, huge,
 //! repeated or reversed points): an error or a finite path, never a panic.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+#[path = "common/random_paths.rs"]
+mod random_paths;
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use pendant::motion::path::{Arc, Geometry};
 use pendant::motion::spline::{SplineError, SplineKind, SplinePath, SplinePoint};
 use proptest::prelude::*;
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use random_paths::{frame, rotation, unit};
 use std::f64::consts::PI;
 
 /// Tolerance of positions [m].
@@ -20,28 +23,6 @@ const TOL: f64 = 1e-9;
 
 /// Random blocks.
 const CASES: usize = 3000;
-
-fn unit(r: &mut ChaCha8Rng) -> Vector3<f64> {
-    loop {
-        let v = Vector3::new(
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-            r.random_range(-1.0..1.0),
-        );
-        let n = v.norm();
-        if n > 0.1 && n <= 1.0 {
-            return v / n;
-        }
-    }
-}
-
-fn rotation(r: &mut ChaCha8Rng) -> UnitQuaternion<f64> {
-    UnitQuaternion::from_scaled_axis(unit(r) * r.random_range(0.0..PI))
-}
-
-fn frame(p: Vector3<f64>, q: UnitQuaternion<f64>) -> Isometry3<f64> {
-    Isometry3::from_parts(Translation3::from(p), q)
-}
 
 /// A random block: 1 to 8 points, steps 5 mm to 1 m, SCIRCs sweeping 10° to 300°.
 fn block(r: &mut ChaCha8Rng) -> (Isometry3<f64>, Vec<SplinePoint>) {
