@@ -647,7 +647,10 @@ fn fit_with(q: &Problem, cands: &Candidates, t: f64, closed: bool) -> Option<(Ma
     }
     let dp = q.target.p - q.start.p;
     let tiny = super::min_time::ROOT_TINY_REL * dp.abs().max(1.0);
-    let mut best: Option<Main> = rest_to_rest(q, t).filter(|ph| closed && q.accepts(ph, 1.0));
+    let mut best: Option<Main> = closed
+        .then(|| rest_to_rest(q, t))
+        .flatten()
+        .filter(|ph| q.accepts(ph, 1.0));
     // Try first the shapes a cruise at the mean velocity would use: up into it when it lies
     // above where the start acceleration settles, down out of it towards the target.
     let j = q.lim.j_max;
@@ -677,9 +680,6 @@ fn fit_with(q: &Problem, cands: &Candidates, t: f64, closed: bool) -> Option<(Ma
                 best = Some(ph);
                 break;
             }
-        }
-        if best.is_some() {
-            break;
         }
     }
     let past_all = cands.as_slice().last().is_none_or(|c| t > c.duration);
