@@ -537,7 +537,14 @@ fn families(
     } else {
         None
     };
-    for branch in [1.0, -1.0] {
+    // On the down branch A1 = −√(K + A3²) ≤ 0 must reach a0 within the clamp's tolerance
+    // (at most its relative part plus √(4ε·(|K| + A3²)) over the domain): with a0 beyond
+    // that, every A3 is rejected there, so the branch holds no profile and is not searched.
+    let a3_abs = a_min.abs().max(a3_hi.abs());
+    let down_tol = PEAK_REL_TOL * (1.0 + a0.abs().max(a_max))
+        + (4.0 * f64::EPSILON * (k.abs() + a3_abs * a3_abs)).sqrt();
+    let branches: &[f64] = if a0 > down_tol { &[1.0] } else { &[1.0, -1.0] };
+    for &branch in branches {
         let a1_of = |a3: f64| -> Option<f64> {
             let rad = k + a3 * a3;
             let rad = if rad < 0.0 && rad > -PEAK_REL_TOL * (1.0 + k.abs()) {
@@ -980,12 +987,17 @@ fn frame_without_profiles(q: &Problem) -> f64 {
 /// a_e > 0); around a cruise the two pulses' rising ramps start or end at a = 0 on the cruise
 /// (v_max) or are those same first and last ramps. With the accepted end (v_e, a_e) within
 /// the end tolerances of the target, every velocity is at least v_lo − ε_v (v_lo the least of
-/// those values at the target, ε_v the tolerances' effect). Off the cruise (velocity
-/// v_max > 0) a profile lasts at most T = its ramps (their accelerations' ranges over j) and
-/// two holds, each changing the velocity by at most the band it stays in,
-/// (v_max + tol_v) − (v_lo − ε_v), at |a| ≥ min(a_max, −a_min). So it ends at
-/// p ≥ p0 + T·min(v_lo − ε_v, 0) less the round-off, while acceptance needs p ≤ p_f + tol_p:
-/// when Δp lies below twice that, the up frame is searched for nothing.
+/// those values at the target, ε_v the tolerances' effect). Its displacement ∫v dt is then at
+/// least (v_lo − ε_v) times the time the velocity is negative, and that time is at most its
+/// ramps (their accelerations' ranges over j) and the part of its two holds below zero: on a
+/// hold the acceleration is a limit, |a| ≥ min(a_max, −a_min), so the velocity leaves
+/// [v_lo − ε_v, 0) within (ε_v − v_lo)/|a|; the cruise (v_max > 0) adds nothing negative.
+/// Where the velocity is positive the profile covers at least the areas of the fastest falls
+/// from its start and, time reversed, from its end ([`fall_area`]). So it ends at
+/// p ≥ p0 + (those areas) − T_neg·max(ε_v − v_lo, 0) less the round-off (bounded with the
+/// whole duration: the ramps and two holds crossing the band (v_max + tol_v) − (v_lo − ε_v)),
+/// while acceptance needs p ≤ p_f + tol_p: when Δp lies below that, with the tolerance and
+/// round-off counted twice, the up frame is searched for nothing.
 fn moving_up_frame_empty(q: &Problem) -> bool {
     let (s, f, l) = (q.start, q.target, q.lim);
     let j = l.j_max;
@@ -1025,16 +1037,63 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
     let pulses =
         (2.0 * l.a_max - a0).max(a0 - 2.0 * l.a_min) + (2.0 * l.a_max - af).max(af - 2.0 * l.a_min);
     let ramps = shape.max(pulses) + 4.0 * tol_a + 2.0 * tol_a_end;
-    let t_bound = ramps / j + 2.0 * (l.v_max + tol_v - v_low) / l.a_max.min(-l.a_min);
+    let a_hold = l.a_max.min(-l.a_min);
+    let t_bound = ramps / j + 2.0 * (l.v_max + tol_v - v_low) / a_hold;
+    let below = (-v_low).max(0.0);
+    let t_neg = ramps / j + 2.0 * below / a_hold;
     let dp = f.p - s.p;
     let tol_p = END_REL_TOL * dp.abs().max(1.0);
     let v_scale = s.v.abs() + f.v.abs() + v_band;
     let roundoff = FRAME_ROUNDOFF
         * f64::EPSILON
         * (s.p.abs() + f.p.abs() + dp.abs() + t_bound * (v_scale + a_band * t_bound));
-    let bound = 2.0 * (tol_p + t_bound * (-v_low).max(0.0) + roundoff);
+    // The positive part: every velocity of the profile is no lower than the fastest fall from
+    // the start (jerk −j, then the lowest acceleration) at the same instant, and, time
+    // reversed, than the fastest fall back from the end (the end within its tolerances). So
+    // before its velocity first falls to u and after it last rises from u it covers at least
+    // the areas of those falls down to u, for any u between 0 (or its least velocity, if
+    // higher) and both ends' velocities: u = max(0, min(v0, v_e)) is one.
+    let tol_v_end = END_REL_TOL * v_band.max(1.0);
+    let u = s.v.min(f.v + tol_v_end).max(0.0);
+    let rise = fall_area(s.v, s.a, u, l.a_min - tol_a, j)
+        + fall_area(
+            f.v - tol_v_end,
+            -(f.a + tol_a_end),
+            u,
+            -(l.a_max + tol_a),
+            j,
+        );
+    let bound = rise * (1.0 - FALL_AREA_REL) - t_neg * below - 2.0 * (tol_p + roundoff);
     // NaN-safe: a non-finite bound skips nothing.
-    dp < -bound
+    dp < bound
+}
+
+/// Relative margin on [`fall_area`] for its round-off [1].
+const FALL_AREA_REL: f64 = 1e-9;
+
+/// The distance covered by the fastest fall of the velocity from `v` (acceleration `a`) down
+/// to `w`: jerk −`j` until the acceleration is `a_lo`, then `a_lo`; 0 when v ≤ w. A motion
+/// whose jerk is ≥ −j and acceleration ≥ a_lo has, at every instant, a velocity no lower than
+/// this fall's, so before its velocity first reaches w it covers at least this much.
+fn fall_area(v: f64, a: f64, w: f64, a_lo: f64, j: f64) -> f64 {
+    if !(v > w) {
+        return 0.0;
+    }
+    let t_ramp = ((a - a_lo) / j).max(0.0);
+    let at = |t: f64| {
+        (
+            v + t * (a - 0.5 * j * t),
+            t * (v + t * (0.5 * a - j * t / 6.0)),
+        )
+    };
+    let (v_ramp, p_ramp) = at(t_ramp);
+    if v_ramp <= w {
+        // v + a·t − j·t²/2 = w at its positive root.
+        let t = (a + (a * a + 2.0 * j * (v - w)).sqrt()) / j;
+        return at(t).1;
+    }
+    let t_hold = (v_ramp - w) / -a_lo;
+    p_ramp + t_hold * (v_ramp + 0.5 * a_lo * t_hold)
 }
 
 /// [`candidates`] by sampling alone (no closed form): the reference the closed form is tested
@@ -1341,8 +1400,8 @@ mod tests {
         use rand::{RngExt, SeedableRng};
         use rand_chacha::ChaCha8Rng;
         let mut rng = ChaCha8Rng::seed_from_u64(12);
-        let mut skipped = 0;
-        for case in 0..6000 {
+        let (mut skipped, mut positive) = (0, 0);
+        for case in 0..12000 {
             let (scale, lim) = wide_limits(&mut rng);
             let state = |rng: &mut ChaCha8Rng, p: f64| State1 {
                 p,
@@ -1366,9 +1425,14 @@ mod tests {
             let dp = match case % 3 {
                 0 => scale * rng.random_range(-10.0..10.0),
                 1 => {
-                    // Bisect for the up frame's bound, then step a little beyond it.
-                    let (mut a, mut b) = (-1e6 * scale, 0.0);
-                    for _ in 0..80 {
+                    // Bisect for the up frame's bound (negative, or positive where the start
+                    // or end velocity must first fall), then step a little into the skipped
+                    // side.
+                    let (mut a, mut b) = (-1e6 * scale, 1e6 * scale);
+                    if !moving_up_frame_empty(&probe(a)) || moving_up_frame_empty(&probe(b)) {
+                        continue;
+                    }
+                    for _ in 0..100 {
                         let m = 0.5 * (a + b);
                         if moving_up_frame_empty(&probe(m)) {
                             a = m;
@@ -1376,7 +1440,7 @@ mod tests {
                             b = m;
                         }
                     }
-                    a * (1.0 + rng.random_range(0.0..1e-3))
+                    a - a.abs() * rng.random_range(0.0..1e-3)
                 }
                 _ => 10f64.powi(rng.random_range(-9..6)) * rng.random_range(-1.0..1.0),
             };
@@ -1386,8 +1450,13 @@ mod tests {
                 continue;
             }
             skipped += 1;
+            if dp > 0.0 && sign > 0.0 || dp < 0.0 && sign < 0.0 {
+                positive += 1;
+            }
             assert_frame_empty(&q, sign, case);
         }
-        assert!(skipped > 1500, "only {skipped} cases skipped a frame");
+        assert!(skipped > 3000, "only {skipped} cases skipped a frame");
+        // Frames skipped although the target lies their way (a fall that overshoots it).
+        assert!(positive > 300, "only {positive} skipped towards the target");
     }
 }

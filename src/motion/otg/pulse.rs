@@ -48,10 +48,11 @@ fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Opt
     let lo = a0.max(af);
     // Round-off at the degenerate one-ramp case, or a start on the limit: accept a hair below.
     // Plus the digits √ loses when the radicand nearly cancels (a peak near zero).
+    // (Computed only where an edge case needs it: its square root is a tenth of the cost.)
     let tol =
-        PEAK_REL_TOL * (1.0 + lo.abs()) + (4.0 * f64::EPSILON * ((j * dv).abs() + base)).sqrt();
+        || PEAK_REL_TOL * (1.0 + lo.abs()) + (4.0 * f64::EPSILON * ((j * dv).abs() + base)).sqrt();
     if peak < lo {
-        if peak < lo - tol {
+        if peak < lo - tol() {
             return None;
         }
         peak = lo;
@@ -59,11 +60,11 @@ fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Opt
     let mut hold = 0.0;
     if peak > a_lim {
         peak = a_lim;
-        if peak < lo - tol {
+        if peak < lo && peak < lo - tol() {
             return None;
         }
         hold = (dv - (2.0 * peak * peak - a0 * a0 - af * af) / (2.0 * j)) / peak;
-        if hold < 0.0 && hold > -tol / j {
+        if hold < 0.0 && hold > -tol() / j {
             hold = 0.0;
         }
         if !(hold >= 0.0) {
