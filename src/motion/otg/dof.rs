@@ -25,7 +25,7 @@ pub struct Blocked {
 }
 
 /// One DoF's analysis: everything needed to pick a common duration and then fit it.
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone)]
 pub struct DofPlan {
     start: State1,
     target: State1,
@@ -33,8 +33,8 @@ pub struct DofPlan {
     way: Way,
     t_min: f64,
     /// The other brake end (narrow velocity bands only), used when the first cannot meet a
-    /// duration.
-    alt: Option<Way>,
+    /// duration. Boxed: rarely present, and a way is 1.4 kB that every plan would carry.
+    alt: Option<Box<Way>>,
 }
 
 /// One way in: its brake, the problem after it, and its extremal profiles.
@@ -125,7 +125,7 @@ impl DofPlan {
         self.alt = None;
         self.way.fill(options[0].0, options[0].1, target, lim);
         if n_options > 1 {
-            let second = self.alt.insert(Way::blank(target, lim));
+            let second = &mut **self.alt.insert(Box::new(Way::blank(target, lim)));
             second.fill(options[1].0, options[1].1, target, lim);
             if second.cands.n > 0 {
                 if self.way.cands.n == 0 {

@@ -36,6 +36,7 @@ impl Pulse {
 }
 
 /// One shape of the pulse: `s = +1` for up, `−1` for down; `a_lim` is the limit on that side.
+#[inline]
 fn shaped(s: f64, v0: f64, a0: f64, vf: f64, af: f64, a_lim: f64, j: f64) -> Option<Pulse> {
     // Mirror the down shape onto the up shape: negate v and a.
     let (dv, a0, af, a_lim) = (s * (vf - v0), s * a0, s * af, s * a_lim);
