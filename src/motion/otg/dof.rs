@@ -203,9 +203,26 @@ impl DofPlan {
     }
 
     fn assemble<const N: usize>(&self, main: &Phases<N>, shape: Shape) -> Option<Profile> {
+        let mut p = Profile::EMPTY;
+        self.assemble_into(&self.way, main, shape, &mut p)
+            .then_some(p)
+    }
+
+    /// The profile of `way`'s brake then `main`, written into `out`; false when the phases do
+    /// not fit.
+    fn assemble_into<const N: usize>(
+        &self,
+        way: &Way,
+        main: &Phases<N>,
+        shape: Shape,
+        out: &mut Profile,
+    ) -> bool {
         let mut ph: Phases = Phases::new();
-        (ph.extend(&self.way.brake) && ph.extend(main))
-            .then(|| Profile::from_phases(self.start, &ph, self.target, self.way.brake_t, shape))
+        let fits = ph.extend(&way.brake) && ph.extend(main);
+        if fits {
+            out.fill(self.start, &ph, self.target, way.brake_t, shape);
+        }
+        fits
     }
 
     /// The time-optimal profile.
@@ -218,36 +235,45 @@ impl DofPlan {
     /// A profile lasting exactly `t` [s], or `None` when `t` is shorter than the minimum,
     /// blocked, or not found.
     pub fn profile_for(&self, t: f64) -> Option<Profile> {
+        let mut p = Profile::EMPTY;
+        self.profile_into(t, &mut p).then_some(p)
+    }
+
+    /// [`DofPlan::profile_for`] written into `out` (false where that gives `None`; `out` is
+    /// then unspecified).
+    pub(crate) fn profile_into(&self, t: f64, out: &mut Profile) -> bool {
         if !(t >= self.t_min) {
-            return None;
+            return false;
         }
-        if let Some((ph, shape)) = fit(&self.way.q, &self.way.cands, t - self.way.brake_t) {
-            return self.assemble(&ph, shape);
+        let way = &self.way;
+        if let Some((ph, shape)) = fit(&way.q, &way.cands, t - way.brake_t) {
+            return self.assemble_into(way, &ph, shape, out);
         }
-        let past_all = self
-            .way
+        let past_all = way
             .cands
             .as_slice()
             .last()
-            .is_none_or(|c| t - self.way.brake_t > c.duration);
+            .is_none_or(|c| t - way.brake_t > c.duration);
         if past_all {
             // See `next_extremal_after`: an extremal profile the usual grid missed.
-            let dense = candidates_dense(&self.way.q);
+            let dense = candidates_dense(&way.q);
             if let Some(c) = dense
                 .as_slice()
                 .iter()
-                .find(|c| (self.way.brake_t + c.duration - t).abs() <= DENSE_MATCH_REL * t.max(1.0))
+                .find(|c| (way.brake_t + c.duration - t).abs() <= DENSE_MATCH_REL * t.max(1.0))
             {
-                return self.assemble(&c.phases, c.shape);
+                return self.assemble_into(way, &c.phases, c.shape, out);
             }
         }
-        let alt = self.alt.as_ref()?;
+        let Some(alt) = self.alt.as_deref() else {
+            return false;
+        };
         if !(t >= alt.brake_t + alt.cands.items[0].duration) {
-            return None;
+            return false;
         }
-        let (main, shape) = fit(&alt.q, &alt.cands, t - alt.brake_t)?;
-        let mut ph: Phases = Phases::new();
-        (ph.extend(&alt.brake) && ph.extend(&main))
-            .then(|| Profile::from_phases(self.start, &ph, self.target, alt.brake_t, shape))
+        match fit(&alt.q, &alt.cands, t - alt.brake_t) {
+            Some((main, shape)) => self.assemble_into(alt, &main, shape, out),
+            None => false,
+        }
     }
 }

@@ -161,39 +161,65 @@ impl<const N: usize> Phases<N> {
 }
 
 impl Profile {
-    /// Builds a profile from `start` through `phases`, recording `target` as the exact end.
-    pub(crate) fn from_phases<const N: usize>(
+    /// No phases, at rest at 0: the slot [`Profile::fill`] writes into.
+    pub(crate) const EMPTY: Profile = Profile {
+        n: 0,
+        ends: [0.0; MAX_PHASES],
+        jerk: [0.0; MAX_PHASES],
+        start: [State1 {
+            p: 0.0,
+            v: 0.0,
+            a: 0.0,
+            j: 0.0,
+        }; MAX_PHASES + 1],
+        target: State1 {
+            p: 0.0,
+            v: 0.0,
+            a: 0.0,
+            j: 0.0,
+        },
+        brake: 0.0,
+        shape: Shape {
+            direction: Direction::Up,
+            reached: Reached::Rest,
+        },
+    };
+
+    /// The profile from `start` through `phases`, recording `target` as the exact end, written
+    /// into `self` (a profile is 0.7 kB: built where it is kept, it is not copied on the way);
+    /// every entry past the phases zeroed.
+    pub(crate) fn fill<const N: usize>(
+        &mut self,
         start: State1,
         phases: &Phases<N>,
         target: State1,
         brake: f64,
         shape: Shape,
-    ) -> Profile {
-        let mut p = Profile {
-            n: phases.n,
-            ends: [0.0; MAX_PHASES],
-            jerk: [0.0; MAX_PHASES],
-            start: [State1::default(); MAX_PHASES + 1],
-            target: State1 { j: 0.0, ..target },
-            brake,
-            shape,
-        };
+    ) {
+        self.n = phases.n;
+        self.target = State1 { j: 0.0, ..target };
+        self.brake = brake;
+        self.shape = shape;
         let mut s = State1 { j: 0.0, ..start };
         let mut t = 0.0;
         let mut a_ref = s.a.abs();
         for i in 0..phases.n {
             s = settle(s, phases.j[i], a_ref);
             s.j = phases.j[i];
-            p.start[i] = s;
-            p.jerk[i] = phases.j[i];
+            self.start[i] = s;
+            self.jerk[i] = phases.j[i];
             t += phases.t[i];
-            p.ends[i] = t;
+            self.ends[i] = t;
             s = integrate(s, phases.j[i], phases.t[i]);
             a_ref = a_ref.max(s.a.abs());
         }
         s.j = 0.0;
-        p.start[phases.n] = s;
-        p
+        self.start[phases.n] = s;
+        for i in phases.n..MAX_PHASES {
+            self.ends[i] = 0.0;
+            self.jerk[i] = 0.0;
+            self.start[i + 1] = State1::default();
+        }
     }
 
     /// Number of constant-jerk phases (brake included).
@@ -316,7 +342,8 @@ mod tests {
         ph.push(1.0, -1.0);
         let s0 = State1::default();
         let end = ph.end_state(s0);
-        let prof = Profile::from_phases(
+        let mut prof = Profile::EMPTY;
+        prof.fill(
             s0,
             &ph,
             end,

@@ -123,9 +123,12 @@ const MAX_SYNC_TRIES: usize = 4 * super::min_time::MAX_CANDIDATES * MAX_DOFS;
 
 /// Fits every DoF to `t`; on failure, the DoF that could not.
 fn try_fit(plans: &[DofPlan], t: f64) -> Result<Vec<Profile>, usize> {
-    let mut out = Vec::with_capacity(plans.len());
-    for (i, p) in plans.iter().enumerate() {
-        out.push(p.profile_for(t).ok_or(i)?);
+    // Each profile is built where it is kept.
+    let mut out = vec![Profile::EMPTY; plans.len()];
+    for (i, (p, slot)) in plans.iter().zip(out.iter_mut()).enumerate() {
+        if !p.profile_into(t, slot) {
+            return Err(i);
+        }
     }
     Ok(out)
 }
