@@ -1016,53 +1016,58 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
     }
     let (v_band, a_band) = (l.v_max - l.v_min, l.a_max - l.a_min);
     let tol_v = LIMIT_REL_TOL * v_band;
-    let tol_a_end = END_REL_TOL * a_band.max(1.0);
-    let eps_v = END_REL_TOL * v_band.max(1.0)
-        + (2.0 * f.a.abs() * tol_a_end + tol_a_end * tol_a_end) / (2.0 * j);
-    let mut v_lo = s.v.min(f.v).min(l.v_max);
-    if s.a < 0.0 {
-        v_lo = v_lo.min(s.v - s.a * s.a / (2.0 * j));
-    }
-    if f.a > 0.0 {
-        v_lo = v_lo.min(f.v - f.a * f.a / (2.0 * j));
-    }
-    let v_low = v_lo - 2.0 * eps_v;
-    // The ramps' accelerations: a0 exact, the peaks within their limits (plus tol_a), the end
-    // within tol_a_end of af. The shape a0 ↗ A1 ↘ A3 ↗ af ramps by at most
-    // (a_max − a0) + (a_max − a_min) + (af − a_min); each pulse, up (↗ A ↘) or down, by at
-    // most twice its peak's distance from the cruise's a = 0 plus its other end's.
     let tol_a = LIMIT_REL_TOL * a_band;
-    let (a0, af) = (s.a, f.a);
-    let shape = 2.0 * a_band + af - a0;
-    let pulses =
-        (2.0 * l.a_max - a0).max(a0 - 2.0 * l.a_min) + (2.0 * l.a_max - af).max(af - 2.0 * l.a_min);
-    let ramps = shape.max(pulses) + 4.0 * tol_a + 2.0 * tol_a_end;
-    let a_hold = l.a_max.min(-l.a_min);
-    let t_bound = ramps / j + 2.0 * (l.v_max + tol_v - v_low) / a_hold;
-    let below = (-v_low).max(0.0);
-    let t_neg = ramps / j + 2.0 * below / a_hold;
+    let tol_a_end = END_REL_TOL * a_band.max(1.0);
+    let tol_v_end = END_REL_TOL * v_band.max(1.0);
+    let inv_j = 1.0 / j;
     let dp = f.p - s.p;
-    let tol_p = END_REL_TOL * dp.abs().max(1.0);
-    let v_scale = s.v.abs() + f.v.abs() + v_band;
-    let roundoff = FRAME_ROUNDOFF
-        * f64::EPSILON
-        * (s.p.abs() + f.p.abs() + dp.abs() + t_bound * (v_scale + a_band * t_bound));
     // The positive part: every velocity of the profile is no lower than the fastest fall from
     // the start (jerk −j, then the lowest acceleration) at the same instant, and, time
     // reversed, than the fastest fall back from the end (the end within its tolerances). So
     // before its velocity first falls to u and after it last rises from u it covers at least
     // the areas of those falls down to u, for any u between 0 (or its least velocity, if
     // higher) and both ends' velocities: u = max(0, min(v0, v_e)) is one.
-    let tol_v_end = END_REL_TOL * v_band.max(1.0);
     let u = s.v.min(f.v + tol_v_end).max(0.0);
-    let rise = fall_area(s.v, s.a, u, l.a_min - tol_a, j)
+    let rise = fall_area(s.v, s.a, u, l.a_min - tol_a, j, inv_j)
         + fall_area(
             f.v - tol_v_end,
             -(f.a + tol_a_end),
             u,
             -(l.a_max + tol_a),
             j,
+            inv_j,
         );
+    // The bound below is at most `rise`: a target no nearer is kept without the rest.
+    if !(dp < rise) {
+        return false;
+    }
+    let eps_v = tol_v_end + (f.a.abs() * tol_a_end + 0.5 * tol_a_end * tol_a_end) * inv_j;
+    let mut v_lo = s.v.min(f.v).min(l.v_max);
+    if s.a < 0.0 {
+        v_lo = v_lo.min(s.v - 0.5 * s.a * s.a * inv_j);
+    }
+    if f.a > 0.0 {
+        v_lo = v_lo.min(f.v - 0.5 * f.a * f.a * inv_j);
+    }
+    let v_low = v_lo - 2.0 * eps_v;
+    // The ramps' accelerations: a0 exact, the peaks within their limits (plus tol_a), the end
+    // within tol_a_end of af. The shape a0 ↗ A1 ↘ A3 ↗ af ramps by at most
+    // (a_max − a0) + (a_max − a_min) + (af − a_min); each pulse, up (↗ A ↘) or down, by at
+    // most twice its peak's distance from the cruise's a = 0 plus its other end's.
+    let (a0, af) = (s.a, f.a);
+    let shape = 2.0 * a_band + af - a0;
+    let pulses =
+        (2.0 * l.a_max - a0).max(a0 - 2.0 * l.a_min) + (2.0 * l.a_max - af).max(af - 2.0 * l.a_min);
+    let t_ramps = (shape.max(pulses) + 4.0 * tol_a + 2.0 * tol_a_end) * inv_j;
+    let two_over_hold = 2.0 / l.a_max.min(-l.a_min);
+    let t_bound = t_ramps + (l.v_max + tol_v - v_low) * two_over_hold;
+    let below = (-v_low).max(0.0);
+    let t_neg = t_ramps + below * two_over_hold;
+    let tol_p = END_REL_TOL * dp.abs().max(1.0);
+    let v_scale = s.v.abs() + f.v.abs() + v_band;
+    let roundoff = FRAME_ROUNDOFF
+        * f64::EPSILON
+        * (s.p.abs() + f.p.abs() + dp.abs() + t_bound * (v_scale + a_band * t_bound));
     let bound = rise * (1.0 - FALL_AREA_REL) - t_neg * below - 2.0 * (tol_p + roundoff);
     // NaN-safe: a non-finite bound skips nothing.
     dp < bound
@@ -1072,24 +1077,25 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
 const FALL_AREA_REL: f64 = 1e-9;
 
 /// The distance covered by the fastest fall of the velocity from `v` (acceleration `a`) down
-/// to `w`: jerk −`j` until the acceleration is `a_lo`, then `a_lo`; 0 when v ≤ w. A motion
-/// whose jerk is ≥ −j and acceleration ≥ a_lo has, at every instant, a velocity no lower than
-/// this fall's, so before its velocity first reaches w it covers at least this much.
-fn fall_area(v: f64, a: f64, w: f64, a_lo: f64, j: f64) -> f64 {
+/// to `w`: jerk −`j` (`inv_j` = 1/j) until the acceleration is `a_lo`, then `a_lo`; 0 when
+/// v ≤ w. A motion whose jerk is ≥ −j and acceleration ≥ a_lo has, at every instant, a
+/// velocity no lower than this fall's, so before its velocity first reaches w it covers at
+/// least this much.
+fn fall_area(v: f64, a: f64, w: f64, a_lo: f64, j: f64, inv_j: f64) -> f64 {
     if !(v > w) {
         return 0.0;
     }
-    let t_ramp = ((a - a_lo) / j).max(0.0);
+    let t_ramp = ((a - a_lo) * inv_j).max(0.0);
     let at = |t: f64| {
         (
             v + t * (a - 0.5 * j * t),
-            t * (v + t * (0.5 * a - j * t / 6.0)),
+            t * (v + t * (0.5 * a - j * t * (1.0 / 6.0))),
         )
     };
     let (v_ramp, p_ramp) = at(t_ramp);
     if v_ramp <= w {
         // v + a·t − j·t²/2 = w at its positive root.
-        let t = (a + (a * a + 2.0 * j * (v - w)).sqrt()) / j;
+        let t = (a + (a * a + 2.0 * j * (v - w)).sqrt()) * inv_j;
         return at(t).1;
     }
     let t_hold = (v_ramp - w) / -a_lo;
