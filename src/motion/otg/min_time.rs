@@ -987,17 +987,18 @@ fn frame_without_profiles(q: &Problem) -> f64 {
 /// a_e > 0); around a cruise the two pulses' rising ramps start or end at a = 0 on the cruise
 /// (v_max) or are those same first and last ramps. With the accepted end (v_e, a_e) within
 /// the end tolerances of the target, every velocity is at least v_lo − ε_v (v_lo the least of
-/// those values at the target, ε_v the tolerances' effect). Its displacement ∫v dt is then at
-/// least (v_lo − ε_v) times the time the velocity is negative, and that time is at most its
-/// ramps (their accelerations' ranges over j) and the part of its two holds below zero: on a
-/// hold the acceleration is a limit, |a| ≥ min(a_max, −a_min), so the velocity leaves
-/// [v_lo − ε_v, 0) within (ε_v − v_lo)/|a|; the cruise (v_max > 0) adds nothing negative.
-/// Where the velocity is positive the profile covers at least the areas of the fastest falls
-/// from its start and, time reversed, from its end ([`fall_area`]). So it ends at
-/// p ≥ p0 + (those areas) − T_neg·max(ε_v − v_lo, 0) less the round-off (bounded with the
-/// whole duration: the ramps and two holds crossing the band (v_max + tol_v) − (v_lo − ε_v)),
-/// while acceptance needs p ≤ p_f + tol_p: when Δp lies below that, with the tolerance and
-/// round-off counted twice, the up frame is searched for nothing.
+/// those values at the target, ε_v the tolerances' effect); let b = max(ε_v − v_lo, 0).
+/// Its displacement ∫v dt splits into a positive and a negative part. Where the velocity is
+/// positive it covers at least the areas of the fastest falls from its start and, time
+/// reversed, from its end ([`fall_area`]). The negative part's area, counted by layers, is
+/// ∫ |{t : v < −y}| dy over y in [0, b]; below −y the velocity spends at most its ramps
+/// (their accelerations' ranges over j) and, on each of its two holds, where the acceleration
+/// is a limit (|a| ≥ min(a_max, −a_min)), the time to cross [v_lo − ε_v, −y), (b − y)/|a|;
+/// the cruise (v_max > 0) adds nothing. So that area is at most b·T_ramps + b²/|a|, and the
+/// profile ends at p ≥ p0 + (the falls' areas) − (that area) less the round-off (bounded with
+/// the whole duration: the ramps and two holds crossing the band (v_max + tol_v) −
+/// (v_lo − ε_v)), while acceptance needs p ≤ p_f + tol_p: when Δp lies below that, with the
+/// tolerance and round-off counted twice, the up frame is searched for nothing.
 fn moving_up_frame_empty(q: &Problem) -> bool {
     let (s, f, l) = (q.start, q.target, q.lim);
     let j = l.j_max;
@@ -1062,13 +1063,17 @@ fn moving_up_frame_empty(q: &Problem) -> bool {
     let two_over_hold = 2.0 / l.a_max.min(-l.a_min);
     let t_bound = t_ramps + (l.v_max + tol_v - v_low) * two_over_hold;
     let below = (-v_low).max(0.0);
-    let t_neg = t_ramps + below * two_over_hold;
+    // The negative area ∫|v| over the negative part, by layers: ∫ |{t : v < −y}| dy for y
+    // from 0 to `below`. Below −y the velocity spends at most the ramps and, on each hold,
+    // the time to cross [v_lo − ε_v, −y) at |a| ≥ the hold limit: (below − y)/|a|. So the
+    // area is at most below·T_ramps + below²/|a| (each hold's part a triangle).
+    let neg_area = below * (t_ramps + 0.5 * below * two_over_hold);
     let tol_p = END_REL_TOL * dp.abs().max(1.0);
     let v_scale = s.v.abs() + f.v.abs() + v_band;
     let roundoff = FRAME_ROUNDOFF
         * f64::EPSILON
         * (s.p.abs() + f.p.abs() + dp.abs() + t_bound * (v_scale + a_band * t_bound));
-    let bound = rise * (1.0 - FALL_AREA_REL) - t_neg * below - 2.0 * (tol_p + roundoff);
+    let bound = rise * (1.0 - FALL_AREA_REL) - neg_area - 2.0 * (tol_p + roundoff);
     // NaN-safe: a non-finite bound skips nothing.
     dp < bound
 }
