@@ -12,7 +12,7 @@
 //! checks it end to end.
 
 use super::closed;
-use super::poly::{MAX_ROOTS, polish, roots_in, secant_polish};
+use super::poly::{MAX_ROOTS, polish, roots_in, roots_unless_clear, secant_polish};
 use super::problem::{END_REL_TOL, LIMIT_REL_TOL, Problem};
 use super::profile::{Direction, Main, Reached, Shape, integrate, settle};
 use super::pulse::pulse_shapes;
@@ -132,20 +132,27 @@ fn closed_roots(
     ends: &[f64],
     tiny: f64,
     f: &impl Fn(f64) -> Option<f64>,
-    screen: impl Fn(f64) -> bool,
+    screen_bound: f64,
     keep: impl Fn(f64) -> bool,
     found: &mut impl FnMut(f64),
 ) -> bool {
     if !(lo <= hi) {
         return true;
     }
+    let screen = |x: f64| poly_small(poly, x, screen_bound);
     // Only the part of the domain where the family's phases can exist holds profiles.
     let (vlo, vhi) = (lo.max(valid.0), hi.min(valid.1));
     let (r, n) = if vlo <= vhi {
-        let Some(rn) = poly_roots(poly, vlo, vhi) else {
-            return false;
-        };
-        rn
+        let mut r = [0.0; MAX_ROOTS];
+        let w = PEAK_REL_TOL * (1.0 + vlo.abs().max(vhi.abs()));
+        match roots_unless_clear(poly, vlo - w, vhi + w, screen_bound, &mut r) {
+            None => return false,
+            Some(Some(n)) => (r, n),
+            // The polynomial clears the screen's threshold on all of that part: no root there,
+            // and no end there passes the screen; outside it the family builds nothing
+            // acceptable (see `hold_free`): nothing to search.
+            Some(None) => return true,
+        }
     } else {
         ([0.0; MAX_ROOTS], 0)
     };
@@ -666,7 +673,7 @@ fn families(
                     &sp,
                     tiny,
                     &f,
-                    |x| poly_small(&poly, x, 2.0 * a_max * j * j * tiny),
+                    2.0 * a_max * j * j * tiny,
                     |_| true,
                     &mut take,
                 )))
@@ -723,7 +730,7 @@ fn families(
                     &sp,
                     tiny,
                     &f,
-                    |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
+                    -2.0 * a_min * j * j * tiny,
                     |_| true,
                     &mut take,
                 )))
@@ -764,7 +771,7 @@ fn families(
                 &[],
                 tiny,
                 &f,
-                |x| poly_small(&poly, x, -2.0 * a_min * j * j * tiny),
+                -2.0 * a_min * j * j * tiny,
                 |_| true,
                 &mut take,
             ))

@@ -166,11 +166,21 @@ fn root_free(c: &Coeffs, n: usize, lo: f64, hi: f64) -> bool {
 }
 
 /// [`root_free`] for `N` coefficients.
+#[cfg(test)]
 #[inline(always)]
 fn root_free_n<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> bool {
+    let (clear, margin) = clearance::<N>(c, lo, hi);
+    clear > margin
+}
+
+/// The least |Bernstein coefficient| of p (`N` coefficients) on [lo, hi] when they all share
+/// one sign (else −1), and the margin of [`root_free`] they must clear. p lies in their convex
+/// hull, so beyond the margin plus `x` no point's |p| is within `x` of zero.
+#[inline(always)]
+fn clearance<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> (f64, f64) {
     let w = hi - lo;
     if !(w > 0.0) {
-        return false;
+        return (-1.0, 0.0);
     }
     // q(u) = p(lo + w·u): Taylor shift by lo (repeated synthetic division), then scale by wⁱ.
     let mut q = [0.0; N];
@@ -195,56 +205,90 @@ fn root_free_n<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> bool {
     // Bernstein coefficients of degree d = N − 1: b_k = Σ_{i≤k} C(k,i)/C(d,i)·q_i.
     let ratio = &BERNSTEIN[N - 1];
     let mut sign = 0.0;
+    let mut least = f64::INFINITY;
     for k in 0..N {
         let mut b = 0.0;
         for i in 0..=k {
             b += ratio[k][i] * q[i];
         }
         if !(b.abs() > margin) {
-            return false;
+            return (-1.0, margin);
         }
         if sign == 0.0 {
             sign = b.signum();
         } else if b.signum() != sign {
-            return false;
+            return (-1.0, margin);
         }
+        least = least.min(b.abs());
     }
-    true
+    (least, margin)
 }
 
 /// Roots of the polynomial `c` (coefficients ascending, degree ≤ [`MAX_DEGREE`]) on [lo, hi],
 /// ascending, into `out`; returns how many. `None` when the polynomial vanishes identically.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
+    match roots_unless_clear(c, lo, hi, f64::INFINITY, out) {
+        Some(Some(n)) => Some(n),
+        Some(None) => Some(0),
+        None => None,
+    }
+}
+
+/// [`roots_in`], or `Some(None)` when the polynomial (degree ≥ 2) provably stays farther than
+/// `clear` (≥ 0) plus its evaluation error from zero on all of [lo, hi] (its Bernstein
+/// coefficients there clear the root-free margin plus `clear`; its evaluation error, at most
+/// 2n·ε·Σ|cᵢ|·|x|ⁱ, lies far inside that margin): no roots, and no point where it is small.
+pub(crate) fn roots_unless_clear(
+    c: &[f64],
+    lo: f64,
+    hi: f64,
+    clear: f64,
+    out: &mut [f64; MAX_ROOTS],
+) -> Option<Option<usize>> {
     if !(lo <= hi) || c.iter().any(|x| !x.is_finite()) {
-        return Some(0);
+        return Some(Some(0));
     }
     let mut p = [0.0; MAX_DEGREE + 1];
     p[..c.len()].copy_from_slice(c);
-    roots_fixed(&p, lo, hi, out)
+    roots_fixed_clear(&p, lo, hi, clear, out)
 }
 
 fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
+    match roots_fixed_clear(c, lo, hi, f64::INFINITY, out) {
+        Some(Some(n)) => Some(n),
+        Some(None) => Some(0),
+        None => None,
+    }
+}
+
+fn roots_fixed_clear(
+    c: &Coeffs,
+    lo: f64,
+    hi: f64,
+    clear: f64,
+    out: &mut [f64; MAX_ROOTS],
+) -> Option<Option<usize>> {
     let mut n = c.len();
     while n > 0 && c[n - 1] == 0.0 {
         n -= 1;
     }
     match n {
         0 => return None,
-        1 => return Some(0),
+        1 => return Some(Some(0)),
         2 => {
             let x = -c[0] / c[1];
             if x >= lo && x <= hi {
                 out[0] = x;
-                return Some(1);
+                return Some(Some(1));
             }
-            return Some(0);
+            return Some(Some(0));
         }
         _ => {}
     }
     match n {
-        3 => roots_n::<3>(c, lo, hi, out),
-        4 => roots_n::<4>(c, lo, hi, out),
-        _ => roots_n::<5>(c, lo, hi, out),
+        3 => roots_n::<3>(c, lo, hi, clear, out),
+        4 => roots_n::<4>(c, lo, hi, clear, out),
+        _ => roots_n::<5>(c, lo, hi, clear, out),
     }
 }
 
@@ -255,10 +299,15 @@ fn roots_n<const N: usize>(
     c: &Coeffs,
     lo: f64,
     hi: f64,
+    clear: f64,
     out: &mut [f64; MAX_ROOTS],
-) -> Option<usize> {
-    if root_free_n::<N>(c, lo, hi) {
-        return Some(0);
+) -> Option<Option<usize>> {
+    let (least, margin) = clearance::<N>(c, lo, hi);
+    if least > margin + clear {
+        return Some(None);
+    }
+    if least > margin {
+        return Some(Some(0));
     }
     let d = derivative(c);
     let mut crit = [0.0; MAX_ROOTS];
@@ -296,7 +345,7 @@ fn roots_n<const N: usize>(
     if pa == 0.0 {
         push(hi, out);
     }
-    Some(k)
+    Some(Some(k))
 }
 
 /// Neighbouring f64 steps walked to find the sign change next to a refined root.

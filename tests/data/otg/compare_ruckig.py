@@ -2,7 +2,7 @@
 """Development aid (not run by CI): random cases, solved by the `ruckig` PyPI package and by
 `otg_batch`; prints the largest duration differences and, with --bench, both timings.
 
-    python3 tests/data/otg/compare_ruckig.py [--n 2000] [--dofs 6] [--seed 1] [--kind moving|rest|brake] [--bench]
+    python3 tests/data/otg/compare_ruckig.py [--n 2000] [--dofs 6] [--seed 1] [--kind moving|rest|brake] [--bench] [--profile release|dist]
 """
 import argparse, json, random, subprocess, sys, time, statistics
 
@@ -63,6 +63,7 @@ def main():
     ap.add_argument("--seed", type=int, default=1); ap.add_argument("--kind", default="moving")
     ap.add_argument("--bench", action="store_true"); ap.add_argument("--dump")
     ap.add_argument("--oracle", help="append {input, ruckig_duration, ruckig_independent} lines here")
+    ap.add_argument("--profile", default="release", help="the cargo profile otg_batch was built with (release, dist)")
     a = ap.parse_args()
     rng = random.Random(a.seed)
     cases, ref, rt = [], [], []
@@ -77,7 +78,7 @@ def main():
         with open(a.oracle, "a") as f:
             for c, r in zip(cases, ref):
                 f.write(json.dumps({"input": c, "ruckig_duration": r[0], "ruckig_independent": r[1]}) + "\n")
-    cmd = ["target/release/examples/otg_batch"] + (["--bench"] if a.bench else [])
+    cmd = [f"target/{a.profile}/examples/otg_batch"] + (["--bench"] if a.bench else [])
     out = subprocess.run(cmd, input=text, capture_output=True, text=True, check=True).stdout.splitlines()
     worst, errs, longer, shorter = [], 0, 0, 0
     for i, (c, r, line) in enumerate(zip(cases, ref, out)):
