@@ -585,6 +585,54 @@ mod tests {
         assert!(root_free(&[1.0, 0.0, 1.0, 0.0, 0.0], 3, 0.0, 2.0));
     }
 
+    /// A polynomial reported clear of zero by `clear` has no root and, on a fine grid, no value
+    /// within `clear` plus its evaluation error; one not clear still gets its roots searched.
+    #[test]
+    fn clear_of_zero_means_no_small_value() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+        let (mut clear_seen, mut roots_seen) = (0, 0);
+        for _ in 0..20000 {
+            let n = rng.random_range(3..=5);
+            let mut c = [0.0; MAX_DEGREE + 1];
+            for x in c.iter_mut().take(n) {
+                *x = rng.random_range(-2.0..2.0);
+            }
+            let lo = rng.random_range(-3.0..1.0);
+            let hi = lo + rng.random_range(0.0..3.0);
+            let clear = 10f64.powi(rng.random_range(-6..1));
+            let mut out = [0.0; MAX_ROOTS];
+            match roots_unless_clear(&c[..n], lo, hi, clear, &mut out) {
+                Some(None) => {
+                    clear_seen += 1;
+                    assert_eq!(roots_in(&c[..n], lo, hi, &mut out), Some(0), "{c:?}");
+                    for i in 0..=1000 {
+                        let x = lo + (hi - lo) * (i as f64 / 1000.0);
+                        let (px, err) = eval(&c, n, x);
+                        assert!(px.abs() > clear + err, "{c:?} at {x}: {px} vs {clear}");
+                    }
+                }
+                Some(Some(k)) => roots_seen += usize::from(k > 0),
+                None => unreachable!("random coefficients do not vanish"),
+            }
+        }
+        assert!(
+            clear_seen > 2000 && roots_seen > 2000,
+            "{clear_seen} {roots_seen}"
+        );
+        // x² + 0.01 on [0, 1] has no root but comes within 0.01 of zero: not clear of 0.1;
+        // x² + 0.5 is (Bernstein coefficients 0.5, 0.5, 1.5).
+        let mut out = [0.0; MAX_ROOTS];
+        assert_eq!(
+            roots_unless_clear(&[0.01, 0.0, 1.0], 0.0, 1.0, 0.1, &mut out),
+            Some(Some(0))
+        );
+        assert_eq!(
+            roots_unless_clear(&[0.5, 0.0, 1.0], 0.0, 1.0, 0.1, &mut out),
+            Some(None)
+        );
+    }
+
     #[test]
     fn no_roots_and_degenerate() {
         assert!(roots(&[1.0, 0.0, 1.0], -3.0, 3.0).is_empty());
