@@ -217,12 +217,7 @@ impl DofPlan {
         shape: Shape,
         out: &mut Profile,
     ) -> bool {
-        let mut ph: Phases = Phases::new();
-        let fits = ph.extend(&way.brake) && ph.extend(main);
-        if fits {
-            out.fill(self.start, &ph, self.target, way.brake_t, shape);
-        }
-        fits
+        out.fill_two(self.start, &way.brake, main, self.target, way.brake_t, shape)
     }
 
     /// The time-optimal profile.

@@ -188,6 +188,7 @@ impl Profile {
     /// The profile from `start` through `phases`, recording `target` as the exact end, written
     /// into `self` (a profile is 0.7 kB: built where it is kept, it is not copied on the way);
     /// every entry past the phases zeroed.
+    #[cfg(test)]
     pub(crate) fn fill<const N: usize>(
         &mut self,
         start: State1,
@@ -196,30 +197,53 @@ impl Profile {
         brake: f64,
         shape: Shape,
     ) {
-        self.n = phases.n;
+        let none: Phases<0> = Phases::new();
+        self.fill_two(start, &none, phases, target, brake, shape);
+    }
+
+    /// [`Profile::fill`] through the phases of `first`, then those of `second` (each without
+    /// zero-length phases, as [`Phases::push`] builds them); false, leaving `self`
+    /// unspecified, when together they exceed [`MAX_PHASES`].
+    pub(crate) fn fill_two<const A: usize, const B: usize>(
+        &mut self,
+        start: State1,
+        first: &Phases<A>,
+        second: &Phases<B>,
+        target: State1,
+        brake: f64,
+        shape: Shape,
+    ) -> bool {
+        let n = first.n + second.n;
+        if n > MAX_PHASES {
+            return false;
+        }
+        self.n = n;
         self.target = State1 { j: 0.0, ..target };
         self.brake = brake;
         self.shape = shape;
         let mut s = State1 { j: 0.0, ..start };
         let mut t = 0.0;
         let mut a_ref = s.a.abs();
-        for i in 0..phases.n {
-            s = settle(s, phases.j[i], a_ref);
-            s.j = phases.j[i];
+        let phases = (first.t[..first.n].iter().zip(&first.j[..first.n]))
+            .chain(second.t[..second.n].iter().zip(&second.j[..second.n]));
+        for (i, (&dt, &j)) in phases.enumerate() {
+            s = settle(s, j, a_ref);
+            s.j = j;
             self.start[i] = s;
-            self.jerk[i] = phases.j[i];
-            t += phases.t[i];
+            self.jerk[i] = j;
+            t += dt;
             self.ends[i] = t;
-            s = integrate(s, phases.j[i], phases.t[i]);
+            s = integrate(s, j, dt);
             a_ref = a_ref.max(s.a.abs());
         }
         s.j = 0.0;
-        self.start[phases.n] = s;
-        for i in phases.n..MAX_PHASES {
+        self.start[n] = s;
+        for i in n..MAX_PHASES {
             self.ends[i] = 0.0;
             self.jerk[i] = 0.0;
             self.start[i + 1] = State1::default();
         }
+        true
     }
 
     /// Number of constant-jerk phases (brake included).
