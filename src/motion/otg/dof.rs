@@ -217,7 +217,14 @@ impl DofPlan {
         shape: Shape,
         out: &mut Profile,
     ) -> bool {
-        out.fill_two(self.start, &way.brake, main, self.target, way.brake_t, shape)
+        out.fill_two(
+            self.start,
+            &way.brake,
+            main,
+            self.target,
+            way.brake_t,
+            shape,
+        )
     }
 
     /// The time-optimal profile.

@@ -6,6 +6,7 @@ use super::input::{DofInput, MAX_DOFS, MAX_DURATION, OtgError};
 use super::problem::Limits1;
 use super::profile::Profile;
 use crate::motion::state::{Profile1, State1};
+use std::cell::RefCell;
 
 /// Relative tolerance of the collinearity test of phase synchronisation [1].
 const COLLINEAR_REL: f64 = 1e-12;
@@ -67,7 +68,9 @@ impl Trajectory {
     }
 }
 
-fn analyse(dofs: &[DofInput]) -> Result<Vec<DofPlan>, OtgError> {
+/// Analyses every DoF into `plans` (its earlier entries reused: a plan is about 1.4 kB, and
+/// filling one in place needs no blank).
+fn analyse_into(dofs: &[DofInput], plans: &mut Vec<DofPlan>) -> Result<(), OtgError> {
     if dofs.is_empty() {
         return Err(OtgError::Empty);
     }
@@ -77,10 +80,11 @@ fn analyse(dofs: &[DofInput]) -> Result<Vec<DofPlan>, OtgError> {
     for (i, d) in dofs.iter().enumerate() {
         d.validate(i)?;
     }
-    let mut plans = Vec::with_capacity(dofs.len());
+    plans.truncate(dofs.len());
     for (i, d) in dofs.iter().enumerate() {
-        // Filled where it is kept: a plan is a few kB.
-        plans.push(DofPlan::blank(d.target, d.limits));
+        if i == plans.len() {
+            plans.push(DofPlan::blank(d.target, d.limits));
+        }
         let plan = &mut plans[i];
         if !plan.fill(d.start, d.target, d.limits) {
             return Err(OtgError::NoProfile { dof: i });
@@ -92,7 +96,31 @@ fn analyse(dofs: &[DofInput]) -> Result<Vec<DofPlan>, OtgError> {
             });
         }
     }
-    Ok(plans)
+    Ok(())
+}
+
+thread_local! {
+    /// Each thread's DoF plans, kept between calls: planning allocates only the trajectory.
+    static PLANS: RefCell<Vec<DofPlan>> = const { RefCell::new(Vec::new()) };
+}
+
+/// Runs `then` on the analyses of `dofs`, in this thread's kept plans (fresh ones if a caller
+/// up the stack holds them).
+fn with_analyses<R>(
+    dofs: &[DofInput],
+    then: impl FnOnce(&[DofPlan]) -> Result<R, OtgError>,
+) -> Result<R, OtgError> {
+    PLANS.with(|cell| match cell.try_borrow_mut() {
+        Ok(mut plans) => {
+            analyse_into(dofs, &mut plans)?;
+            then(&plans)
+        }
+        Err(_) => {
+            let mut plans = Vec::new();
+            analyse_into(dofs, &mut plans)?;
+            then(&plans)
+        }
+    })
 }
 
 /// Fits every DoF to `t`; the first DoF that cannot, as an error.
@@ -254,12 +282,11 @@ fn phase_sync(dofs: &[DofInput], plans: &[DofPlan]) -> Option<Trajectory> {
 
 /// Plans from each DoF's start to its target under its limits.
 pub fn plan(dofs: &[DofInput], sync: Sync) -> Result<Trajectory, OtgError> {
-    let plans = analyse(dofs)?;
-    match sync {
-        Sync::Time => time_sync(&plans),
-        Sync::Phase => match phase_sync(dofs, &plans) {
+    with_analyses(dofs, |plans| match sync {
+        Sync::Time => time_sync(plans),
+        Sync::Phase => match phase_sync(dofs, plans) {
             Some(t) => Ok(t),
-            None => time_sync(&plans),
+            None => time_sync(plans),
         },
         Sync::None => {
             let profiles: Vec<Profile> = plans.iter().map(DofPlan::min_profile).collect();
@@ -270,9 +297,9 @@ pub fn plan(dofs: &[DofInput], sync: Sync) -> Result<Trajectory, OtgError> {
                 }
             }
             let duration = plans[limiting].min_duration();
-            Ok(trajectory(&plans, profiles, duration, limiting))
+            Ok(trajectory(plans, profiles, duration, limiting))
         }
-    }
+    })
 }
 
 /// Plans every DoF to arrive together after exactly `duration` [s].
@@ -280,25 +307,26 @@ pub fn plan_with_duration(dofs: &[DofInput], duration: f64) -> Result<Trajectory
     if !(duration >= 0.0) || !duration.is_finite() {
         return Err(OtgError::BadDuration(duration));
     }
-    let plans = analyse(dofs)?;
-    if duration > MAX_DURATION {
-        return Err(OtgError::TooLong { dof: 0, duration });
-    }
-    let mut limiting = 0;
-    for (i, p) in plans.iter().enumerate() {
-        if duration < p.min_duration() {
-            return Err(OtgError::TooShort {
-                dof: i,
-                duration,
-                min: p.min_duration(),
-            });
+    with_analyses(dofs, |plans| {
+        if duration > MAX_DURATION {
+            return Err(OtgError::TooLong { dof: 0, duration });
         }
-        if p.min_duration() > plans[limiting].min_duration() {
-            limiting = i;
+        let mut limiting = 0;
+        for (i, p) in plans.iter().enumerate() {
+            if duration < p.min_duration() {
+                return Err(OtgError::TooShort {
+                    dof: i,
+                    duration,
+                    min: p.min_duration(),
+                });
+            }
+            if p.min_duration() > plans[limiting].min_duration() {
+                limiting = i;
+            }
         }
-    }
-    let profiles = fit_all(&plans, duration)?;
-    Ok(trajectory(&plans, profiles, duration, limiting))
+        let profiles = fit_all(plans, duration)?;
+        Ok(trajectory(plans, profiles, duration, limiting))
+    })
 }
 
 /// Most cycles tried past the first candidate when rounding up to whole cycles.
@@ -310,32 +338,33 @@ pub fn plan_cycles(dofs: &[DofInput], dt: f64) -> Result<Trajectory, OtgError> {
     if !(dt > 0.0) || !dt.is_finite() {
         return Err(OtgError::BadDuration(dt));
     }
-    let plans = analyse(dofs)?;
-    let first = time_sync(&plans)?;
-    let mut k = (first.duration() / dt).ceil();
-    let mut last = first.limiting_dof();
-    for _ in 0..MAX_CYCLE_TRIES {
-        let t = k * dt;
-        if t > MAX_DURATION {
-            return Err(OtgError::TooLong {
-                dof: last,
-                duration: t,
-            });
-        }
-        match try_fit(&plans, t) {
-            Ok(profiles) => return Ok(trajectory(&plans, profiles, t, first.limiting_dof())),
-            Err(i) => {
-                last = i;
-                // Inside a blocked interval: jump to the first cycle after its end.
-                let next = plans[i]
-                    .next_extremal_after(t)
-                    .map_or(k + 1.0, |b| (b / dt).ceil());
-                k = next.max(k + 1.0);
+    with_analyses(dofs, |plans| {
+        let first = time_sync(plans)?;
+        let mut k = (first.duration() / dt).ceil();
+        let mut last = first.limiting_dof();
+        for _ in 0..MAX_CYCLE_TRIES {
+            let t = k * dt;
+            if t > MAX_DURATION {
+                return Err(OtgError::TooLong {
+                    dof: last,
+                    duration: t,
+                });
+            }
+            match try_fit(plans, t) {
+                Ok(profiles) => return Ok(trajectory(plans, profiles, t, first.limiting_dof())),
+                Err(i) => {
+                    last = i;
+                    // Inside a blocked interval: jump to the first cycle after its end.
+                    let next = plans[i]
+                        .next_extremal_after(t)
+                        .map_or(k + 1.0, |b| (b / dt).ceil());
+                    k = next.max(k + 1.0);
+                }
             }
         }
-    }
-    Err(OtgError::CannotMeet {
-        dof: last,
-        duration: k * dt,
+        Err(OtgError::CannotMeet {
+            dof: last,
+            duration: k * dt,
+        })
     })
 }
