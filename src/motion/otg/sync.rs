@@ -368,3 +368,73 @@ pub fn plan_cycles(dofs: &[DofInput], dt: f64) -> Result<Trajectory, OtgError> {
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{RngExt, SeedableRng};
+
+    fn random_dofs(rng: &mut rand_chacha::ChaCha8Rng, n: usize) -> Vec<DofInput> {
+        (0..n)
+            .map(|_| {
+                let (v, a, j) = (
+                    rng.random_range(0.2..5.0),
+                    rng.random_range(0.2..5.0),
+                    rng.random_range(0.2..20.0),
+                );
+                let state = |rng: &mut rand_chacha::ChaCha8Rng| State1 {
+                    p: rng.random_range(-5.0..5.0),
+                    v: rng.random_range(-0.5..0.5) * v,
+                    a: rng.random_range(-0.3..0.3) * a,
+                    j: 0.0,
+                };
+                DofInput {
+                    start: state(rng),
+                    target: state(rng),
+                    limits: Limits1::symmetric(v, a, j),
+                }
+            })
+            .collect()
+    }
+
+    /// The plans a thread keeps between calls change nothing: every trajectory, planned after
+    /// others of more or fewer DoFs, or while a caller up the stack holds the kept plans, is
+    /// the one a fresh analysis gives, bit for bit.
+    #[test]
+    fn kept_plans_change_nothing() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(41);
+        let cases: Vec<Vec<DofInput>> =
+            (0..200).map(|i| random_dofs(&mut rng, 1 + i % 7)).collect();
+        let fresh = |dofs: &[DofInput]| {
+            let mut plans = Vec::new();
+            analyse_into(dofs, &mut plans).and_then(|()| time_sync(&plans))
+        };
+        let same = |a: &Result<Trajectory, OtgError>, b: &Result<Trajectory, OtgError>| match (a, b)
+        {
+            (Ok(a), Ok(b)) => {
+                a.duration().to_bits() == b.duration().to_bits()
+                    && a.limiting_dof() == b.limiting_dof()
+                    && a.profiles() == b.profiles()
+                    && a.independent_min_durations() == b.independent_min_durations()
+            }
+            (Err(a), Err(b)) => a == b,
+            _ => false,
+        };
+        let (mut planned, mut nested) = (0, 0);
+        for (i, dofs) in cases.iter().enumerate() {
+            let want = fresh(dofs);
+            planned += usize::from(want.is_ok());
+            assert!(same(&plan(dofs, Sync::Time), &want), "case {i}");
+            // Nested: the kept plans are held, so the inner call analyses afresh.
+            let other = &cases[(i * 7 + 3) % cases.len()];
+            if let Ok(inner) = with_analyses(other, |_| Ok(plan(dofs, Sync::Time))) {
+                nested += 1;
+                assert!(same(&inner, &want), "case {i}, nested");
+            }
+        }
+        assert!(
+            planned > 100 && nested > 100,
+            "{planned} planned, {nested} nested"
+        );
+    }
+}
