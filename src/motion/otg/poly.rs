@@ -549,19 +549,27 @@ mod tests {
         assert!((r[0] - a).abs() < 1e-9 && (r[1] - b).abs() < 1e-9);
     }
 
+    /// A random polynomial of degree 2 to 4 (coefficients in [−2, 2]) and an interval in
+    /// [−3, 4].
+    fn random_poly(rng: &mut rand_chacha::ChaCha8Rng) -> (Coeffs, usize, f64, f64) {
+        use rand::RngExt;
+        let n = rng.random_range(3..=5);
+        let mut c = [0.0; MAX_DEGREE + 1];
+        for x in c.iter_mut().take(n) {
+            *x = rng.random_range(-2.0..2.0);
+        }
+        let lo = rng.random_range(-3.0..1.0);
+        let hi = lo + rng.random_range(0.0..3.0);
+        (c, n, lo, hi)
+    }
+
     #[test]
     fn root_free_test_agrees_with_the_search() {
-        use rand::{RngExt, SeedableRng};
+        use rand::SeedableRng;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
         let mut proved = 0;
         for _ in 0..20000 {
-            let n = rng.random_range(3..=5);
-            let mut c = [0.0; MAX_DEGREE + 1];
-            for x in c.iter_mut().take(n) {
-                *x = rng.random_range(-2.0..2.0);
-            }
-            let lo = rng.random_range(-3.0..1.0);
-            let hi = lo + rng.random_range(0.0..3.0);
+            let (c, n, lo, hi) = random_poly(&mut rng);
             if root_free(&c, n, lo, hi) {
                 proved += 1;
                 // No sign change and no zero on a fine grid.
@@ -593,13 +601,7 @@ mod tests {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
         let (mut clear_seen, mut roots_seen) = (0, 0);
         for _ in 0..20000 {
-            let n = rng.random_range(3..=5);
-            let mut c = [0.0; MAX_DEGREE + 1];
-            for x in c.iter_mut().take(n) {
-                *x = rng.random_range(-2.0..2.0);
-            }
-            let lo = rng.random_range(-3.0..1.0);
-            let hi = lo + rng.random_range(0.0..3.0);
+            let (c, n, lo, hi) = random_poly(&mut rng);
             let clear = 10f64.powi(rng.random_range(-6..1));
             let mut out = [0.0; MAX_ROOTS];
             match roots_unless_clear(&c[..n], lo, hi, clear, &mut out) {
