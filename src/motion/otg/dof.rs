@@ -33,7 +33,7 @@ pub struct DofPlan {
     way: Way,
     t_min: f64,
     /// The other brake end (narrow velocity bands only), used when the first cannot meet a
-    /// duration. Boxed: rarely present, and a way is 1.4 kB that every plan would carry.
+    /// duration. Boxed: rarely present, and a way is 1.3 kB that every plan would carry.
     alt: Option<Box<Way>>,
 }
 
