@@ -840,6 +840,13 @@ pub(crate) fn candidates_into(out: &mut Candidates, q: &Problem) {
     // the sampled search decides.
     families(out, q, q, 1.0, SAMPLES, false);
     families(out, q, &q.mirrored(), -1.0, SAMPLES, false);
+    if out.n > 0 {
+        return;
+    }
+    // Still nothing: a close pair of roots between two samples (a review found one, a
+    // 5797 s profile, that only the dense grid sees): look densely before giving up.
+    families(out, q, q, 1.0, DENSE_SAMPLES, false);
+    families(out, q, &q.mirrored(), -1.0, DENSE_SAMPLES, false);
 }
 
 /// The one extremal profile from rest to rest in frame `q` (Δp > 0 there; the other frame
