@@ -265,7 +265,11 @@ fn long_stretches_are_met_exactly() {
 #[test]
 fn a_profile_only_the_dense_grid_sees_is_found() {
     let start = st(-802.5033953092815, 0.3625646569822027, 0.0);
-    let target = st(-802.4627005850641, 0.35545846852549845, 1.226637106938204e-4);
+    let target = st(
+        -802.4627005850641,
+        0.35545846852549845,
+        1.226637106938204e-4,
+    );
     let limits = Limits1 {
         v_max: 0.3625646569822027,
         v_min: -0.6917090609214047,
@@ -284,13 +288,25 @@ fn a_profile_only_the_dense_grid_sees_is_found() {
     let e = *p.boundary_states().last().unwrap();
     let scale = (target.p - start.p).abs().max(1.0);
     assert!((e.p - target.p).abs() <= 1e-8 * scale, "{e:?}");
-    assert!((e.v - target.v).abs() <= 1e-8 * (limits.v_max - limits.v_min), "{e:?}");
-    assert!((e.a - target.a).abs() <= 1e-8 * (limits.a_max - limits.a_min), "{e:?}");
+    assert!(
+        (e.v - target.v).abs() <= 1e-8 * (limits.v_max - limits.v_min),
+        "{e:?}"
+    );
+    assert!(
+        (e.a - target.a).abs() <= 1e-8 * (limits.a_max - limits.a_min),
+        "{e:?}"
+    );
     let tol_v = 1e-9 * (limits.v_max - limits.v_min);
     let tol_a = 1e-9 * (limits.a_max - limits.a_min);
     for s in p.boundary_states() {
-        assert!(s.v <= limits.v_max + tol_v && s.v >= limits.v_min - tol_v, "{s:?}");
-        assert!(s.a <= limits.a_max + tol_a && s.a >= limits.a_min - tol_a, "{s:?}");
+        assert!(
+            s.v <= limits.v_max + tol_v && s.v >= limits.v_min - tol_v,
+            "{s:?}"
+        );
+        assert!(
+            s.a <= limits.a_max + tol_a && s.a >= limits.a_min - tol_a,
+            "{s:?}"
+        );
         assert!(s.j.abs() <= limits.j_max * (1.0 + 1e-9), "{s:?}");
     }
 }
