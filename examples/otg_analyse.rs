@@ -5,11 +5,9 @@
 
 #[path = "otg_common/cases.rs"]
 mod cases;
-use cases::case;
+use cases::{case, seeded};
 
 use pendant::motion::otg::analyse1;
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 fn main() {
@@ -17,7 +15,7 @@ fn main() {
     let moving = args.next().is_some_and(|s| s == "moving");
     let n: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(2000);
     let rounds: usize = args.next().and_then(|s| s.parse().ok()).unwrap_or(50);
-    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut rng = seeded();
     let cases: Vec<_> = (0..n).map(|_| case(&mut rng, moving)).collect();
     let mut per_round = Vec::with_capacity(rounds);
     for _ in 0..rounds {

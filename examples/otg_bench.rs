@@ -5,19 +5,14 @@
 
 #[path = "otg_common/cases.rs"]
 mod cases;
-use cases::{case, median_us, report};
+use cases::{case, cases_arg, median_us, report, seeded};
 
 use pendant::motion::otg::{DofInput, Sync, analyse1, plan};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
 
 fn main() {
-    let n: usize = std::env::args()
-        .nth(1)
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(2000);
+    let n = cases_arg();
     for moving in [false, true] {
-        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut rng = seeded();
         let cases: Vec<Vec<DofInput>> = (0..n).map(|_| case(&mut rng, moving)).collect();
         let (mut one, mut all) = (Vec::new(), Vec::new());
         for c in &cases {

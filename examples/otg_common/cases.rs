@@ -6,11 +6,29 @@
 use pendant::motion::otg::{DofInput, Limits1};
 use pendant::motion::state::State1;
 use rand::RngExt;
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::Instant;
 
 /// Timed repetitions per case; the case's figure is their median.
 const REPEATS: usize = 21;
+/// The seed every benchmark draws its cases from.
+const SEED: u64 = 7;
+/// Cases drawn when the command line does not say.
+const DEFAULT_CASES: usize = 2000;
+
+/// The case generator's random source, seeded as every benchmark seeds it.
+pub(crate) fn seeded() -> ChaCha8Rng {
+    ChaCha8Rng::seed_from_u64(SEED)
+}
+
+/// The number of cases: the first command-line argument, else [`DEFAULT_CASES`].
+pub(crate) fn cases_arg() -> usize {
+    std::env::args()
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(DEFAULT_CASES)
+}
 
 pub(crate) fn case(rng: &mut ChaCha8Rng, moving: bool) -> Vec<DofInput> {
     (0..6)

@@ -227,11 +227,8 @@ fn clearance<const N: usize>(c: &Coeffs, lo: f64, hi: f64) -> (f64, f64) {
 /// Roots of the polynomial `c` (coefficients ascending, degree ≤ [`MAX_DEGREE`]) on [lo, hi],
 /// ascending, into `out`; returns how many. `None` when the polynomial vanishes identically.
 pub(crate) fn roots_in(c: &[f64], lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
-    match roots_unless_clear(c, lo, hi, f64::INFINITY, out) {
-        Some(Some(n)) => Some(n),
-        Some(None) => Some(0),
-        None => None,
-    }
+    // With an infinite threshold nothing is ever clear of it: the answer is a count.
+    roots_unless_clear(c, lo, hi, f64::INFINITY, out).map(|r| r.unwrap_or(0))
 }
 
 /// [`roots_in`], or `Some(None)` when the polynomial (degree ≥ 2) provably stays farther than
@@ -254,11 +251,7 @@ pub(crate) fn roots_unless_clear(
 }
 
 fn roots_fixed(c: &Coeffs, lo: f64, hi: f64, out: &mut [f64; MAX_ROOTS]) -> Option<usize> {
-    match roots_fixed_clear(c, lo, hi, f64::INFINITY, out) {
-        Some(Some(n)) => Some(n),
-        Some(None) => Some(0),
-        None => None,
-    }
+    roots_fixed_clear(c, lo, hi, f64::INFINITY, out).map(|r| r.unwrap_or(0))
 }
 
 fn roots_fixed_clear(

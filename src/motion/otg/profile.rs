@@ -185,24 +185,10 @@ impl Profile {
         },
     };
 
-    /// The profile from `start` through `phases`, recording `target` as the exact end, written
-    /// into `self` (a profile is 0.7 kB: built where it is kept, it is not copied on the way);
-    /// every entry past the phases zeroed.
-    #[cfg(test)]
-    pub(crate) fn fill<const N: usize>(
-        &mut self,
-        start: State1,
-        phases: &Phases<N>,
-        target: State1,
-        brake: f64,
-        shape: Shape,
-    ) {
-        let none: Phases<0> = Phases::new();
-        self.fill_two(start, &none, phases, target, brake, shape);
-    }
-
-    /// [`Profile::fill`] through the phases of `first`, then those of `second` (each without
-    /// zero-length phases, as [`Phases::push`] builds them); false, leaving `self`
+    /// The profile from `start` through the phases of `first`, then those of `second` (each
+    /// without zero-length phases, as [`Phases::push`] builds them), recording `target` as the
+    /// exact end, written into `self` (a profile is 0.7 kB: built where it is kept, it is not
+    /// copied on the way), every entry past the phases zeroed; false, leaving `self`
     /// unspecified, when together they exceed [`MAX_PHASES`].
     pub(crate) fn fill_two<const A: usize, const B: usize>(
         &mut self,
@@ -367,8 +353,10 @@ mod tests {
         let s0 = State1::default();
         let end = ph.end_state(s0);
         let mut prof = Profile::EMPTY;
-        prof.fill(
+        let none: Phases<0> = Phases::new();
+        assert!(prof.fill_two(
             s0,
+            &none,
             &ph,
             end,
             0.0,
@@ -376,7 +364,7 @@ mod tests {
                 direction: Direction::Up,
                 reached: Reached::None,
             },
-        );
+        ));
         assert_eq!(prof.state_at(1.0), prof.boundary_states()[1]);
         assert_eq!(prof.state_at(2.0).v, 1.0);
         let after = prof.state_at(3.0);

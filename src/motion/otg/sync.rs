@@ -110,16 +110,12 @@ fn with_analyses<R>(
     dofs: &[DofInput],
     then: impl FnOnce(&[DofPlan]) -> Result<R, OtgError>,
 ) -> Result<R, OtgError> {
-    PLANS.with(|cell| match cell.try_borrow_mut() {
-        Ok(mut plans) => {
-            analyse_into(dofs, &mut plans)?;
-            then(&plans)
-        }
-        Err(_) => {
-            let mut plans = Vec::new();
-            analyse_into(dofs, &mut plans)?;
-            then(&plans)
-        }
+    PLANS.with(|cell| {
+        let mut kept = cell.try_borrow_mut().ok();
+        let mut fresh = Vec::new();
+        let plans = kept.as_deref_mut().unwrap_or(&mut fresh);
+        analyse_into(dofs, plans)?;
+        then(plans)
     })
 }
 
